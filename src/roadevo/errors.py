@@ -1,0 +1,25 @@
+"""Errors users see: each names the file or field at fault and what was expected."""
+
+
+class RoadevoError(Exception):
+    """Base class of every error roadevo raises on bad input."""
+
+
+class ConfigError(RoadevoError, ValueError):
+    """A configuration file or value is wrong (unknown key, wrong type, out of range)."""
+
+
+class RoadFileError(RoadevoError, ValueError):
+    """A road JSON file cannot be read or does not follow the documented format."""
+
+
+class TextureError(RoadevoError, ValueError):
+    """A texture name is unknown or an image file cannot be read."""
+
+
+class GenomeError(RoadevoError, ValueError):
+    """A genome file cannot be read or does not hold 243 numbers in [0, 1]."""
+
+
+class RunDirError(RoadevoError, ValueError):
+    """A run directory is missing files or does not match what was asked."""

@@ -1,0 +1,1 @@
+"""The world: roads, textures, the sky and the colour scenes."""
