@@ -23,3 +23,16 @@ class GenomeError(RoadevoError, ValueError):
 
 class RunDirError(RoadevoError, ValueError):
     """A run directory is missing files or does not match what was asked."""
+
+
+class OptionalDependencyError(RoadevoError, ImportError):
+    """An optional extra (for example the OpenGL baseline) is not installed or cannot start;
+    the message says what to install."""
+
+
+class UsageError(RoadevoError, ValueError):
+    """A command-line value is malformed, missing, or contradicts another option."""
+
+
+class OutputError(RoadevoError, OSError):
+    """An output file (image, JSON) cannot be written where the user asked."""

@@ -34,22 +34,26 @@ from roadevo.scene.world_map import GROUND_MAP_TEXELS, N_LEVELS, WorldMaps, buil
 class SensorPreset:
     """How finely cells are cut into strata (fidelity against speed)."""
 
-    lateral_splits: int = 3
-    """Strata across a cell's width."""
-    depth_ratio: float = 1.0
-    """Depth of a stratum relative to its width (1: square on the ground)."""
-    level_bias: float = 0.0
+    lateral_splits: tuple[int, ...] = (2, 2, 3, 3, 3)
+    """Strata across a cell's width, per grid row (top to bottom)."""
+    depth_ratio: tuple[float, ...] = (1.0, 1.0, 1.0, 1.0, 1.0)
+    """Depth of a stratum relative to its width (1: square on the ground), per grid row."""
+    level_bias: float = -1.0
     """Added to log2(footprint / texel) before rounding to a mip level."""
     max_band_rows: int = 40
     """No stratum spans more pixel rows than this."""
 
 
 PRESETS = {
-    "precise": SensorPreset(lateral_splits=4, depth_ratio=1.0, level_bias=-1.0),
-    "standard": SensorPreset(lateral_splits=3, depth_ratio=1.0, level_bias=-1.0),
-    "fast": SensorPreset(lateral_splits=2, depth_ratio=1.0, level_bias=-1.0),
+    "precise": SensorPreset(lateral_splits=(4,) * 5, depth_ratio=(1.0,) * 5, level_bias=-1.0),
+    "standard": SensorPreset(lateral_splits=(2, 2, 3, 3, 3), depth_ratio=(1.0,) * 5, level_bias=-1.0),
+    "fast": SensorPreset(lateral_splits=(2, 2, 2, 2, 3), depth_ratio=(2.0, 2.0, 1.0, 1.0, 1.0), level_bias=-1.0),
 }
-"""Named fidelity presets; ``standard`` is the default (``benchmarks/`` reports each)."""
+"""Named fidelity presets; ``standard`` is the default and meets the fidelity contract
+(``benchmarks/fidelity.py`` measures each). The two top grid rows see far, slowly varying
+ground and need fewer strata across than the near rows. A sharper level than the footprint
+(``level_bias = -1``) measured better than the matching one: blur shifts edge mass more than
+the aliasing of the faint texture grain costs."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -86,8 +90,9 @@ class SensorGeometry:
 
 
 @lru_cache(maxsize=16)
-def sensor_geometry(camera: Camera = Camera(), preset: SensorPreset = SensorPreset(), texel_m: float = 2.56 / GROUND_MAP_TEXELS) -> SensorGeometry:
-    """Cut every grid cell into strata (NumPy, once per camera and preset)."""
+def sensor_geometry(camera: Camera = Camera(), preset: SensorPreset | None = None, texel_m: float = 2.56 / GROUND_MAP_TEXELS) -> SensorGeometry:
+    """Cut every grid cell into strata (NumPy, once per camera and preset; default: standard)."""
+    preset = PRESETS["standard"] if preset is None else preset
     g = pixel_geometry(camera)
     n = camera.grid
     ch, cw = camera.height // n, camera.width // n
@@ -102,6 +107,8 @@ def sensor_geometry(camera: Camera = Camera(), preset: SensorPreset = SensorPres
             rr, cc = np.nonzero(block_sky)
             sky_idx.extend(((rr + r0) * camera.width + (cc + c0)).tolist())
             sky_start.append(len(sky_idx))
+            splits = preset.lateral_splits[gr]
+            ratio = preset.depth_ratio[gr]
             rows = [r for r in range(r0 + ch - 1, r0 - 1, -1) if not g.is_sky[r, c0 : c0 + cw].all()]  # near to far
             i = 0
             while i < len(rows):
@@ -112,11 +119,11 @@ def sensor_geometry(camera: Camera = Camera(), preset: SensorPreset = SensorPres
                     xs_band = row_x[band + [rows[i]], c0 : c0 + cw]
                     width = np.nanmax(g.ground_y[band[0], c0 : c0 + cw]) - np.nanmin(g.ground_y[band[0], c0 : c0 + cw])
                     depth = np.nanmax(xs_band) - np.nanmin(xs_band)
-                    if depth > preset.depth_ratio * width / preset.lateral_splits:
+                    if depth > ratio * width / splits:
                         break
                     band.append(rows[i])
                     i += 1
-                bounds = np.linspace(c0, c0 + cw, preset.lateral_splits + 1).round().astype(int)
+                bounds = np.linspace(c0, c0 + cw, splits + 1).round().astype(int)
                 for a, b in zip(bounds[:-1], bounds[1:]):
                     sub_sky = g.is_sky[band, a:b]
                     if sub_sky.all():
@@ -178,7 +185,7 @@ def _sky_table(sky, min_el, azimuth, elevation, sky_idx, sky_start, cell_pixels,
 
 
 @lru_cache(maxsize=16)
-def sky_table(sky: Sky, camera: Camera = Camera(), preset: SensorPreset = SensorPreset()) -> np.ndarray:
+def sky_table(sky: Sky, camera: Camera = Camera(), preset: SensorPreset | None = None) -> np.ndarray:
     """(HEADING_BINS + 1, cells, 3): each cell's sky pixels summed and divided by the cell's pixel
     count, for headings 0..360° (last row = first, for interpolation without a wrap)."""
     geo = sensor_geometry(camera, preset)

@@ -1,0 +1,5 @@
+import sys
+
+from roadevo.cli.main import main
+
+sys.exit(main())

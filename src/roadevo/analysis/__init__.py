@@ -1,0 +1,1 @@
+"""Pictures and numbers made from worlds, runs and evaluations."""

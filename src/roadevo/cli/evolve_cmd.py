@@ -1,0 +1,90 @@
+"""``roadevo evolve``: run the paper's experiment (or a config file's) with progress and checkpoints."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from roadevo.config import ExperimentConfig, config_from_dict, config_to_dict, load_config
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "evolve",
+        help="evolve road-following controllers (default: the paper's experiment)",
+        description=(
+            "Evolve CTRNN controllers. Without --config this is the paper's experiment: population 60, "
+            "2000 generations, 6 new environments per generation (2 roads x 3 colour scenes). "
+            "The run directory receives config.toml, generations.csv, best_genomes.npy and a checkpoint "
+            "written atomically every run.checkpoint_seconds; --resume continues a killed run exactly."
+        ),
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    )
+    p.add_argument("--config", type=Path, help="TOML file overriding any part of the default config (see docs/configuration.md)")
+    p.add_argument("--generations", type=int, help="number of generations (overrides the config)")
+    p.add_argument("--seed", type=int, help="master seed (overrides the config)")
+    p.add_argument("--out", type=Path, help="run directory (default: runs/seed-SEED)")
+    p.add_argument("--resume", action="store_true", help="continue the run in --out from its last checkpoint")
+    p.add_argument("--runs", type=int, default=1, help="independent runs with seeds SEED, SEED+1, ...; each in OUT/seed-S")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--print-config", action="store_true", help="print the resolved config as TOML and exit")
+    p.set_defaults(func=run)
+
+
+def resolve_config(args) -> ExperimentConfig:
+    cfg = load_config(args.config) if args.config else ExperimentConfig()
+    changes = {}
+    if args.generations is not None:
+        changes["generations"] = args.generations
+    if args.seed is not None:
+        changes["seed"] = args.seed
+    if changes:
+        data = config_to_dict(cfg)
+        data.update(changes)
+        cfg = config_from_dict(data, "command line")
+    return cfg
+
+
+def run(args) -> int:
+    from roadevo.config import config_to_toml
+
+    cfg = resolve_config(args)
+    if args.print_config:
+        print(config_to_toml(cfg), end="")
+        return 0
+    if args.runs < 1:
+        from roadevo.errors import ConfigError
+
+        raise ConfigError(f"--runs must be >= 1, got {args.runs}")
+    if args.runs == 1:
+        out = args.out or Path("runs") / f"seed-{cfg.seed}"
+        _evolve_one(cfg, out, args.resume, args.quiet)
+        return 0
+    from roadevo.evaluation.multirun import evolve_many
+
+    evolve_many(cfg, args.out or Path("runs"), args.runs, args.resume, args.quiet)
+    return 0
+
+
+def _evolve_one(cfg: ExperimentConfig, out: Path, resume: bool, quiet: bool, position: int = 0) -> None:
+    from roadevo.evolution.run import evolve
+    from tqdm import tqdm
+
+    bar = None
+
+    def progress(rec, total):
+        nonlocal bar
+        if quiet:
+            return
+        if bar is None:
+            bar = tqdm(total=total, initial=rec["generation"], unit="gen", desc=f"{out.name}", position=position, dynamic_ncols=True)
+        bar.set_postfix(best=f"{rec['best_fitness']:.1f}", mean=f"{rec['mean_fitness']:.1f}", refresh=False)
+        bar.update(1)
+
+    state = evolve(cfg, out, resume=resume, on_generation=progress)
+    if bar is not None:
+        bar.close()
+    if not quiet:
+        last = state.records[-1] if state.records else None
+        if last:
+            print(f"{out}: {len(state.records)} generations; last best {last['best_fitness']:.2f}, mean {last['mean_fitness']:.2f}")

@@ -1,0 +1,54 @@
+"""Entry point of the ``roadevo`` command.
+
+Each subcommand lives in its own module of this package and exposes
+``register(subparsers)``, which adds its parser and sets ``func`` to a callable
+taking the parsed arguments and returning an exit code.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from roadevo import __version__
+from roadevo.errors import RoadevoError
+
+SUBCOMMAND_MODULES = [
+    "roadevo.cli.road_cmd",
+    "roadevo.cli.render_cmd",
+    "roadevo.cli.evolve_cmd",
+    "roadevo.cli.replay_cmd",
+]
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="roadevo",
+        description="Evolve CTRNN road followers that choose how they see colour (ECAL 2013 replication).",
+    )
+    parser.add_argument("--version", action="version", version=f"roadevo {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name in SUBCOMMAND_MODULES:
+        importlib.import_module(name).register(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "func", None):
+        parser.print_help()
+        return 2
+    try:
+        return int(args.func(args) or 0)
+    except RoadevoError as e:
+        print(f"roadevo {args.command}: error: {e}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"roadevo {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

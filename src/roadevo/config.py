@@ -1,0 +1,262 @@
+"""The experiment config: one set of typed dataclasses, a docstring per field.
+
+The defaults are the paper's experiment. A TOML file may override any subset;
+unknown keys, wrong types and out-of-range values are refused before any work, with
+the key named. The resolved config (with the package version) is saved with every
+result, and reloading it reproduces the run.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+import typing
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from roadevo.camera.camera import Camera
+from roadevo.controller.ctrnn import GeneRanges
+from roadevo.errors import ConfigError
+from roadevo.evolution.fitness import FitnessParams
+from roadevo.evolution.ga import GAParams
+from roadevo.robot.kinematics import RobotParams
+
+
+@dataclass(frozen=True)
+class EnvironmentConfig:
+    """How the environments of each generation are drawn (new ones every generation)."""
+
+    scenes: tuple[int, ...] = (1, 2, 3)
+    """Colour scenes of Table 1 each road is shown in."""
+    roads_per_generation: int = 2
+    """New roads per generation: the first starts with a left bend, the second with a right, alternating."""
+    tiles: int = 20
+    """Tiles per road."""
+    bound_deg: float = 20.0
+    """Heading change per tile drawn from U(−bound, +bound), cumulative."""
+    start_heading_deg: float = 30.0
+    """Start heading drawn from U(−x, +x) relative to the first tile."""
+    texture_seed: int = 0
+    """Seed of the procedural textures (fixed: the scenes' look does not change between generations)."""
+
+
+@dataclass(frozen=True)
+class TrialConfig:
+    """One trial."""
+
+    max_steps: int = 180
+    """Steps of 0.2 s before a trial ends (paper: 180 = 36 s)."""
+    on_road_radius_m: float = 0.60
+    """Radius of the circles approximating the tiles in the on-road check."""
+    perception: str = "dynamic"
+    """Colour perception: 'dynamic' (α, β, γ from the network every step, the paper),
+    'grey' (fixed 1/3 each) or 'fixed' (the network's initial α, β, γ held for life: set by the genes)."""
+    sensor_preset: str = "standard"
+    """Fast-sensor fidelity preset: 'precise', 'standard' or 'fast'."""
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    """Bookkeeping of a run."""
+
+    checkpoint_seconds: float = 30.0
+    """Wall-clock seconds between atomic checkpoints (a kill loses at most this much work)."""
+    threads: int = 0
+    """Numba threads (0: all cores)."""
+
+
+@dataclass(frozen=True)
+class ExperimentConfig:
+    """Everything that defines an evolutionary run. Defaults: the paper's experiment."""
+
+    seed: int = 1
+    """Master seed: initial population, environments and breeding all derive from it."""
+    generations: int = 2000
+    """Generations to evolve (paper: 2000)."""
+    ga: GAParams = field(default_factory=GAParams)
+    environments: EnvironmentConfig = field(default_factory=EnvironmentConfig)
+    trial: TrialConfig = field(default_factory=TrialConfig)
+    robot: RobotParams = field(default_factory=RobotParams)
+    fitness: FitnessParams = field(default_factory=FitnessParams)
+    genes: GeneRanges = field(default_factory=GeneRanges)
+    camera: Camera = field(default_factory=Camera)
+    run: RunConfig = field(default_factory=RunConfig)
+
+
+# (low, high) inclusive bounds of numeric fields, by dotted key
+RANGES: dict[str, tuple[float, float]] = {
+    "seed": (0, 2**63 - 1),
+    "generations": (1, 10**7),
+    "ga.population": (2, 10**5),
+    "ga.elites": (0, 10**5),
+    "ga.parents": (1, 10**5),
+    "ga.crossover_rate": (0.0, 1.0),
+    "ga.mutation_rate": (0.0, 1.0),
+    "ga.mutation_sigma": (0.0, 10.0),
+    "environments.roads_per_generation": (1, 1000),
+    "environments.tiles": (3, 10000),
+    "environments.bound_deg": (0.0, 180.0),
+    "environments.start_heading_deg": (0.0, 180.0),
+    "environments.texture_seed": (0, 2**63 - 1),
+    "trial.max_steps": (1, 10**6),
+    "trial.on_road_radius_m": (0.01, 100.0),
+    "robot.max_wheel_speed_mm_s": (1e-3, 1e5),
+    "robot.track_m": (1e-3, 100.0),
+    "robot.step_s": (1e-4, 10.0),
+    "robot.body_radius_m": (1e-3, 100.0),
+    "fitness.distance_reward": (0.0, 1e9),
+    "fitness.normaliser_steps": (1, 10**6),
+    "fitness.first_tile_factor": (0.0, 100.0),
+    "fitness.stayed_on_road_factor": (0.0, 100.0),
+    "camera.width": (5, 10000),
+    "camera.height": (5, 10000),
+    "camera.hfov_deg": (1.0, 170.0),
+    "camera.pitch_deg": (-89.0, 89.0),
+    "camera.mount_height_m": (0.01, 100.0),
+    "camera.forward_offset_m": (-100.0, 100.0),
+    "camera.near_m": (1e-4, 100.0),
+    "camera.far_m": (0.1, 1e5),
+    "camera.grid": (1, 100),
+    "run.checkpoint_seconds": (0.0, 1e6),
+    "run.threads": (0, 4096),
+}
+CHOICES: dict[str, tuple] = {
+    "trial.perception": ("dynamic", "grey", "fixed"),
+    "trial.sensor_preset": ("precise", "standard", "fast"),
+}
+
+
+def _type_name(tp) -> str:
+    return getattr(tp, "__name__", str(tp))
+
+
+def _convert(value, tp, key: str, source: str):
+    """Check ``value`` against the annotation ``tp``; return it in that type."""
+    origin = typing.get_origin(tp)
+    if origin is tuple:
+        args = typing.get_args(tp)
+        if not isinstance(value, (list, tuple)):
+            raise ConfigError(f"{source}: '{key}' must be a list, got {value!r}")
+        if len(args) == 2 and args[1] is Ellipsis:
+            return tuple(_convert(v, args[0], f"{key}[{i}]", source) for i, v in enumerate(value))
+        if len(value) != len(args):
+            raise ConfigError(f"{source}: '{key}' must be a list of {len(args)} values, got {len(value)}")
+        return tuple(_convert(v, a, f"{key}[{i}]", source) for i, (v, a) in enumerate(zip(value, args)))
+    if tp is bool:
+        if not isinstance(value, bool):
+            raise ConfigError(f"{source}: '{key}' must be true or false, got {value!r}")
+        return value
+    if tp is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ConfigError(f"{source}: '{key}' must be an integer, got {value!r}")
+        return value
+    if tp is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise ConfigError(f"{source}: '{key}' must be a finite number, got {value!r}")
+        return float(value)
+    if tp is str:
+        if not isinstance(value, str):
+            raise ConfigError(f"{source}: '{key}' must be a string, got {value!r}")
+        return value
+    raise ConfigError(f"{source}: '{key}' has unsupported type {_type_name(tp)}")
+
+
+def _build(cls, data: dict, prefix: str, source: str):
+    if not isinstance(data, dict):
+        raise ConfigError(f"{source}: '{prefix.rstrip('.')}' must be a table, got {data!r}")
+    hints = typing.get_type_hints(cls)
+    fields = {f.name: f for f in dataclasses.fields(cls)}
+    unknown = sorted(set(data) - set(fields))
+    if unknown:
+        raise ConfigError(f"{source}: unknown key '{prefix}{unknown[0]}' (known in this table: {', '.join(fields)})")
+    kwargs = {}
+    for name, value in data.items():
+        key = prefix + name
+        tp = hints[name]
+        if dataclasses.is_dataclass(tp):
+            kwargs[name] = _build(tp, value, key + ".", source)
+            continue
+        v = _convert(value, tp, key, source)
+        if key in RANGES:
+            lo, hi = RANGES[key]
+            for item in v if isinstance(v, tuple) else (v,):
+                if not lo <= item <= hi:
+                    raise ConfigError(f"{source}: '{key}' = {item!r} is out of range [{lo}, {hi}]")
+        if key in CHOICES and v not in CHOICES[key]:
+            raise ConfigError(f"{source}: '{key}' = {v!r} is not one of {', '.join(map(repr, CHOICES[key]))}")
+        kwargs[name] = v
+    return cls(**kwargs)
+
+
+def _check_consistency(cfg: ExperimentConfig, source: str) -> None:
+    ga = cfg.ga
+    if ga.elites >= ga.population:
+        raise ConfigError(f"{source}: 'ga.elites' = {ga.elites} must be smaller than 'ga.population' = {ga.population}")
+    if ga.parents > ga.population:
+        raise ConfigError(f"{source}: 'ga.parents' = {ga.parents} must not exceed 'ga.population' = {ga.population}")
+    for i, s in enumerate(cfg.environments.scenes):
+        if s not in (1, 2, 3):
+            raise ConfigError(f"{source}: 'environments.scenes[{i}]' = {s} is not a colour scene (1, 2 or 3)")
+    if not cfg.environments.scenes:
+        raise ConfigError(f"{source}: 'environments.scenes' must name at least one scene")
+    cam = cfg.camera
+    if cam.width % cam.grid or cam.height % cam.grid:
+        raise ConfigError(f"{source}: 'camera.width' and 'camera.height' must be multiples of 'camera.grid'")
+    if cam.grid != 5:
+        raise ConfigError(f"{source}: 'camera.grid' must be 5: the network has 25 sensor neurons")
+    lo, hi = cfg.genes.tau
+    if not 0 < lo <= hi:
+        raise ConfigError(f"{source}: 'genes.tau' must satisfy 0 < low <= high, got {cfg.genes.tau}")
+    if lo < cfg.robot.step_s:
+        raise ConfigError(f"{source}: 'genes.tau' low = {lo} is below 'robot.step_s' = {cfg.robot.step_s}: forward Euler would be unstable")
+
+
+def config_from_dict(data: dict, source: str = "<config>") -> ExperimentConfig:
+    """Validate a (possibly partial) nested dict against :class:`ExperimentConfig`."""
+    data = dict(data)
+    data.pop("roadevo_version", None)  # written into saved configs for the record
+    cfg = _build(ExperimentConfig, data, "", source)
+    _check_consistency(cfg, source)
+    return cfg
+
+
+def load_config(path: str | Path) -> ExperimentConfig:
+    """Read and validate a TOML config; errors name the file and the key."""
+    p = Path(path)
+    try:
+        data = tomllib.loads(p.read_text())
+    except OSError as e:
+        raise ConfigError(f"{p}: cannot read config ({e.strerror})") from None
+    except tomllib.TOMLDecodeError as e:
+        raise ConfigError(f"{p}: not valid TOML ({e})") from None
+    return config_from_dict(data, str(p))
+
+
+def config_to_dict(cfg) -> dict:
+    """Nested plain dict (tuples as lists) of a config dataclass."""
+    out = {}
+    for f in dataclasses.fields(cfg):
+        v = getattr(cfg, f.name)
+        if dataclasses.is_dataclass(v):
+            out[f.name] = config_to_dict(v)
+        elif isinstance(v, tuple):
+            out[f.name] = list(v)
+        else:
+            out[f.name] = v
+    return out
+
+
+def config_to_toml(cfg: ExperimentConfig) -> str:
+    import tomli_w
+
+    from roadevo import __version__
+
+    return tomli_w.dumps({"roadevo_version": __version__, **config_to_dict(cfg)})
+
+
+def replace(cfg: ExperimentConfig, **changes) -> ExperimentConfig:
+    """A copy with top-level fields changed, validated like a file."""
+    data = config_to_dict(cfg)
+    data.update(changes)
+    return config_from_dict(data, "<command line>")

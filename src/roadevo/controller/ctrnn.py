@@ -1,0 +1,144 @@
+"""The paper's CTRNN (equations 1-3, typos fixed as in READING.md) and its genotype.
+
+Network: 25 sensor neurons, 6 fully recurrent hidden neurons, 7 output neurons.
+
+- sensor:  y_i = g · I_i,                                   f_i = σ(y_i + β_I)
+- hidden:  τ_i dy_i/dt = −y_i + Σ_{j∈sensors∪hidden} w_ji f_j, f_i = σ(y_i + β_i)
+- output:  y_i = Σ_{j∈hidden} w_ji f_j,                      f_i = σ(y_i + β_O)
+
+integrated with forward Euler, ΔT = 0.2, hidden states zeroed at the start of a trial.
+Outputs (0-based 0..6 = the paper's neurons 32..38): M_L = f33 − f32, M_R = f35 − f34,
+(α, β, γ) = (f36, f37, f38) / (f36 + f37 + f38).
+
+Genotype layout (243 genes in [0, 1]; slices below): weights sensor→hidden (25×6,
+row = sensor), hidden→hidden (6×6, row = source), hidden→output (6×7, row = source);
+then 6 τ, 6 hidden biases, β_I, β_O, and the gain g.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+N_INPUTS = 25
+N_HIDDEN = 6
+N_OUTPUTS = 7
+
+W_IN = slice(0, 150)
+W_HH = slice(150, 186)
+W_OUT = slice(186, 228)
+TAU = slice(228, 234)
+BIAS_HIDDEN = slice(234, 240)
+BIAS_INPUT = 240
+BIAS_OUTPUT = 241
+GAIN = 242
+N_GENES = 243
+"""228 weights + 6 time constants + 8 biases + 1 gain."""
+
+
+@dataclass(frozen=True)
+class GeneRanges:
+    """How a gene in [0, 1] maps to a network parameter (READING.md defaults)."""
+
+    weight: tuple[float, float] = (-4.0, 4.0)
+    """Connection weights, linear."""
+    bias: tuple[float, float] = (-4.0, 4.0)
+    """Biases β_i, β_I, β_O, linear."""
+    tau: tuple[float, float] = (0.2, 100.0)
+    """Decay constants τ, log-linear (lower bound ΔT keeps forward Euler stable)."""
+    gain: tuple[float, float] = (1.0, 13.0)
+    """Sensor gain g, linear."""
+
+
+@dataclass(frozen=True)
+class Network:
+    """Decoded parameters of one CTRNN."""
+
+    w_in: np.ndarray  # (25, 6)
+    w_hh: np.ndarray  # (6, 6) [source, target]
+    w_out: np.ndarray  # (6, 7) [source, target]
+    tau: np.ndarray  # (6,)
+    bias_hidden: np.ndarray  # (6,)
+    bias_input: float
+    bias_output: float
+    gain: float
+
+
+def _lin(gene, lo_hi):
+    lo, hi = lo_hi
+    return lo + (hi - lo) * gene
+
+
+def decode(genome: np.ndarray, ranges: GeneRanges = GeneRanges()) -> Network:
+    """Map one genotype (243,) to network parameters."""
+    g = np.asarray(genome, dtype=np.float64)
+    if g.shape != (N_GENES,):
+        raise ValueError(f"a genome has {N_GENES} genes, got shape {g.shape}")
+    lo, hi = ranges.tau
+    return Network(
+        w_in=_lin(g[W_IN], ranges.weight).reshape(N_INPUTS, N_HIDDEN),
+        w_hh=_lin(g[W_HH], ranges.weight).reshape(N_HIDDEN, N_HIDDEN),
+        w_out=_lin(g[W_OUT], ranges.weight).reshape(N_HIDDEN, N_OUTPUTS),
+        tau=lo * (hi / lo) ** g[TAU],
+        bias_hidden=_lin(g[BIAS_HIDDEN], ranges.bias),
+        bias_input=float(_lin(g[BIAS_INPUT], ranges.bias)),
+        bias_output=float(_lin(g[BIAS_OUTPUT], ranges.bias)),
+        gain=float(_lin(g[GAIN], ranges.gain)),
+    )
+
+
+def decode_batch(genomes: np.ndarray, ranges: GeneRanges = GeneRanges()) -> np.ndarray:
+    """Decoded parameters of many genomes as one float64 array (n, 243) in the genome's own layout
+    (weights, then τ, biases and gain in parameter units) — the form the Numba engine reads."""
+    g = np.asarray(genomes, dtype=np.float64)
+    if g.ndim != 2 or g.shape[1] != N_GENES:
+        raise ValueError(f"genomes must be (n, {N_GENES}), got {g.shape}")
+    out = np.empty_like(g)
+    out[:, :228] = _lin(g[:, :228], ranges.weight)
+    lo, hi = ranges.tau
+    out[:, TAU] = lo * (hi / lo) ** g[:, TAU]
+    out[:, 234:242] = _lin(g[:, 234:242], ranges.bias)
+    out[:, GAIN] = _lin(g[:, GAIN], ranges.gain)
+    return out
+
+
+def sigmoid(x):
+    return 1.0 / (1.0 + np.exp(-x))
+
+
+def outputs(net: Network, hidden_state: np.ndarray) -> np.ndarray:
+    """Output firing rates f32..f38 (7,) from the hidden potentials (equation 3)."""
+    return sigmoid(sigmoid(hidden_state + net.bias_hidden) @ net.w_out + net.bias_output)
+
+
+def euler_step(net: Network, hidden_state: np.ndarray, inputs: np.ndarray, dt: float = 0.2) -> np.ndarray:
+    """New hidden potentials after one forward-Euler step of equation 2 with sensor values ``inputs`` (25,)."""
+    f_in = sigmoid(net.gain * np.asarray(inputs) + net.bias_input)
+    f_hid = sigmoid(hidden_state + net.bias_hidden)
+    drive = f_in @ net.w_in + f_hid @ net.w_hh
+    return hidden_state + dt / net.tau * (drive - hidden_state)
+
+
+def motor_and_colour(f_out: np.ndarray) -> tuple[float, float, float, float, float]:
+    """(M_L, M_R, α, β, γ) from the seven output firing rates."""
+    m_left = f_out[1] - f_out[0]
+    m_right = f_out[3] - f_out[2]
+    mix = f_out[4:7] / np.sum(f_out[4:7])
+    return float(m_left), float(m_right), float(mix[0]), float(mix[1]), float(mix[2])
+
+
+def layout_table() -> list[tuple[str, int, int, str]]:
+    """(name, first gene, last gene + 1, mapping) for docs and tests."""
+    return [
+        ("w sensor->hidden (25x6, row = sensor)", 0, 150, "weight"),
+        ("w hidden->hidden (6x6, row = source)", 150, 186, "weight"),
+        ("w hidden->output (6x7, row = source)", 186, 228, "weight"),
+        ("tau hidden (6)", 228, 234, "tau, log-linear"),
+        ("bias hidden (6)", 234, 240, "bias"),
+        ("bias sensors beta_I", 240, 241, "bias"),
+        ("bias outputs beta_O", 241, 242, "bias"),
+        ("gain g", 242, 243, "gain"),
+    ]
+
+

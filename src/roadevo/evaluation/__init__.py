@@ -1,0 +1,1 @@
+"""Evaluation: agents, single trials (replay), the post-evaluation tests, the NumPy oracle."""

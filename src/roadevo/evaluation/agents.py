@@ -1,0 +1,91 @@
+"""Where agents come from: a run directory (best of a generation) or a genome file."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from roadevo.controller.ctrnn import N_GENES
+from roadevo.errors import GenomeError, RunDirError
+
+
+@dataclass(frozen=True)
+class Agent:
+    genome: np.ndarray
+    label: str
+    """How tables name it: 'RUN-GEN' for run agents, the file stem otherwise."""
+    run_dir: Path | None = None
+    generation: int | None = None
+
+
+def validate_genome(values, source: str) -> np.ndarray:
+    g = np.asarray(values, dtype=np.float64).reshape(-1) if np.size(values) == N_GENES else None
+    if g is None:
+        raise GenomeError(f"{source}: a genome holds {N_GENES} numbers, got {np.size(values)}")
+    if not np.all(np.isfinite(g)):
+        raise GenomeError(f"{source}: genome has non-finite values (gene {int(np.flatnonzero(~np.isfinite(g))[0])})")
+    if g.min() < 0 or g.max() > 1:
+        i = int(np.flatnonzero((g < 0) | (g > 1))[0])
+        raise GenomeError(f"{source}: genes must lie in [0, 1]; gene {i} = {g[i]!r}")
+    return g
+
+
+def load_genome_file(path: str | Path) -> np.ndarray:
+    """A genome from ``.npy`` (243 numbers) or ``.json`` (a list of 243 numbers)."""
+    p = Path(path)
+    if not p.exists():
+        raise GenomeError(f"{p}: genome file not found")
+    if p.suffix.lower() == ".npy":
+        try:
+            data = np.load(p, allow_pickle=False)
+        except (OSError, ValueError) as e:
+            raise GenomeError(f"{p}: not a readable .npy array ({e})") from None
+    elif p.suffix.lower() == ".json":
+        try:
+            data = json.loads(p.read_text())
+        except json.JSONDecodeError as e:
+            raise GenomeError(f"{p}: not valid JSON ({e.msg} at line {e.lineno})") from None
+        if isinstance(data, dict) and "genome" in data:
+            data = data["genome"]
+        if not isinstance(data, list) or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in data):
+            raise GenomeError(f"{p}: expected a JSON list of {N_GENES} numbers (or {{\"genome\": [...]}})")
+    else:
+        raise GenomeError(f"{p}: unknown genome file type {p.suffix!r}: expected .npy or .json")
+    return validate_genome(data, str(p))
+
+
+def run_label(run_dir: Path) -> str:
+    """Short run name for tables: the directory name, without a 'seed-' prefix."""
+    name = run_dir.name
+    return name[5:] if name.startswith("seed-") else name
+
+
+def load_agent(spec: str | Path, generation: int | None = None) -> Agent:
+    """A run directory (best of ``generation``, default the fittest generation) or a genome file."""
+    p = Path(spec)
+    if p.is_dir():
+        from roadevo.evolution.run import load_best_genomes, read_generations
+
+        genomes = load_best_genomes(p)
+        if generation is None:
+            rows = read_generations(p)
+            best = np.array([r["best_fitness"] for r in rows])
+            generation = int(np.nanargmax(best)) if best.size else 0
+        if not 0 <= generation < genomes.shape[0]:
+            raise RunDirError(f"{p}: generation {generation} not in the run (0..{genomes.shape[0] - 1})")
+        return Agent(validate_genome(genomes[generation], f"{p}/best_genomes.npy[{generation}]"), f"{run_label(p)}-{generation}", p, generation)
+    if generation is not None:
+        raise GenomeError(f"{p}: --generation needs a run directory, not a genome file")
+    return Agent(load_genome_file(p), p.stem)
+
+
+def run_config(agent: Agent):
+    """The config of the run an agent came from (defaults for genome files)."""
+    from roadevo.config import ExperimentConfig, load_config
+
+    if agent.run_dir is not None and (agent.run_dir / "config.toml").exists():
+        return load_config(agent.run_dir / "config.toml")
+    return ExperimentConfig()

@@ -1,0 +1,305 @@
+"""The batched trial engine: every trial of a generation in one parallel Numba call.
+
+Per step and robot it fuses: fast sensor → noise channel → colour mixing → CTRNN
+Euler step → motors → kinematics → on-road check → fitness terms. A trial that has
+ended costs nothing more. Trials are independent and their noise is a pure function
+of (environment seed, step, cell), so results are bit-identical on any number of
+threads.
+
+Layers: :func:`run_trial` (serial kernel, one robot), :func:`_run_trials` (parallel
+driver over trials, disjoint writes), :class:`TrialEngine` (validation, world maps,
+result arrays). :mod:`roadevo.evaluation.oracle` holds the slow NumPy twin.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numba
+import numpy as np
+
+from roadevo._jit import njit_parallel, njit_serial
+from roadevo._random import uniform_at
+from roadevo.camera.camera import Camera
+from roadevo.camera.sensor import PRESETS, FastSensor, SensorPreset, build_sensor_maps, sense_one
+from roadevo.controller.ctrnn import GeneRanges, N_GENES, N_HIDDEN, N_INPUTS, N_OUTPUTS, decode_batch
+from roadevo.evolution.fitness import NONFINITE_TRIAL_FITNESS, FitnessParams, trial_fitness_jit, wheel_term_jit
+from roadevo.robot.kinematics import RobotParams, differential_drive_jit
+from roadevo.scene.road import ON_ROAD_RADIUS_M, Road
+from roadevo.scene.scenes import Scene
+
+TRACE_COLUMNS = ("t", "x", "y", "heading", "s_left", "s_right", "alpha", "beta", "gamma", "on_road", "tile") + tuple(
+    f"sensor_{i}" for i in range(N_INPUTS)
+)
+"""Columns of a per-step trace: the state after step t, the wheel speeds (mm/s) and colour
+weights used in it, and the 25 mixed sensor values it saw."""
+
+
+@dataclass(frozen=True, eq=False)
+class Environment:
+    """One trial setting: a scene, a road, the start heading and the noise seed."""
+
+    scene: Scene
+    road: Road
+    start_heading: float
+    """World heading at the start, radians (the robot starts on the first tile's centre)."""
+    noise_seed: int
+    """Seed of the noise channel's draws (shared by every robot facing this environment)."""
+
+
+@dataclass(frozen=True)
+class TrialSettings:
+    """Fixed settings of a trial."""
+
+    max_steps: int = 180
+    """Steps before a trial ends if the robot stays on the road (paper: 180)."""
+    robot: RobotParams = field(default_factory=RobotParams)
+    fitness: FitnessParams = field(default_factory=FitnessParams)
+    genes: GeneRanges = field(default_factory=GeneRanges)
+    on_road_radius_m: float = ON_ROAD_RADIUS_M
+    """Radius of the tile circles of the on-road check."""
+    stop_at_penultimate: bool = False
+    """End a trial once the robot reaches the penultimate tile (post-evaluation's success)."""
+    sensor_preset: str = "standard"
+    """Fast-sensor fidelity preset (see ``roadevo.camera.sensor.PRESETS``)."""
+    perception: str = "dynamic"
+    """'dynamic' (α, β, γ from the network every step), 'grey' (1/3 each) or 'fixed'
+    (the network's initial α, β, γ, set by its genes, held for the whole trial)."""
+
+
+PERCEPTION_MODES = {"dynamic": 0, "grey": 1, "fixed": 2}
+
+@dataclass(frozen=True)
+class TrialResults:
+    """Outcome of each trial, arrays of shape (genomes, environments)."""
+
+    fitness: np.ndarray
+    steps: np.ndarray
+    left_road: np.ndarray
+    tiles_reached: np.ndarray
+    """Highest tile index the robot's centre was ever on."""
+    last_tile: np.ndarray
+    """Tile the robot was on at its last on-road step."""
+    distance_ratio: np.ndarray
+    """D_a / D_r."""
+    wheel_sum: np.ndarray
+    """Σ g over the steps taken (before dividing by T)."""
+    nonfinite: np.ndarray
+    final_pose: np.ndarray
+    """(genomes, environments, 3): x, y, heading at the end."""
+    trace: np.ndarray | None = None
+    """(genomes, environments, max_steps, len(TRACE_COLUMNS)) when asked for; rows past ``steps`` are NaN."""
+
+    def individual_fitness(self) -> np.ndarray:
+        """F of equation 4: mean over environments (genomes,)."""
+        return self.fitness.mean(axis=1)
+
+
+@njit_serial
+def _sigmoid(x):
+    return 1.0 / (1.0 + math.exp(-x))
+
+
+@njit_serial
+def _tile_at(x, y, centres, radius2):
+    """Highest tile whose circle holds (x, y), -1 if none."""
+    for t in range(centres.shape[0] - 1, -1, -1):
+        dx = x - centres[t, 0]
+        dy = y - centres[t, 1]
+        if dx * dx + dy * dy <= radius2:
+            return t
+    return -1
+
+
+@njit_serial
+def _outputs(p, hidden, f_out):
+    for o in range(N_OUTPUTS):
+        acc = 0.0
+        for j in range(N_HIDDEN):
+            acc += p[186 + j * N_OUTPUTS + o] * _sigmoid(hidden[j] + p[234 + j])
+        f_out[o] = _sigmoid(acc + p[241])
+
+
+@njit_serial
+def run_trial(p, e, x, y, heading, noise_seed, noise_channel, centres, d_ref, max_steps, s_max, track, step_s,
+              radius, h_reward, t_norm, eta, lam, stop_at_penultimate, perception,
+              texels, road_table, ground_table, sx, sy, sw, sl, sinv, cell_start, sky_tab, result, trace):
+    """One robot, one environment. ``p``: decoded parameters (243,) in genome layout.
+    Writes ``result`` = (fitness, steps, left_road, tiles_reached, last_tile, distance_ratio,
+    wheel_sum, nonfinite, x, y, heading) and, if ``trace`` has rows, one row per step."""
+    record = trace.shape[0] > 0
+    hidden = np.zeros(N_HIDDEN)
+    f_hid = np.empty(N_HIDDEN)
+    f_in = np.empty(N_INPUTS)
+    f_out = np.empty(N_OUTPUTS)
+    raw = np.empty((N_INPUTS, 3))
+    _outputs(p, hidden, f_out)
+    mix_sum = f_out[4] + f_out[5] + f_out[6]
+    alpha, beta, gamma = f_out[4] / mix_sum, f_out[5] / mix_sum, f_out[6] / mix_sum
+    if perception == 1:
+        alpha, beta, gamma = 1.0 / 3.0, 1.0 / 3.0, 1.0 / 3.0
+    x0, y0 = x, y
+    radius2 = radius * radius
+    penultimate = centres.shape[0] - 2
+    gain = p[242]
+    wheel_sum = 0.0
+    steps = 0
+    left_road = False
+    nonfinite = False
+    tile = 0
+    reached = 0
+    for t in range(max_steps):
+        sense_one(texels, road_table, ground_table, e, x, y, heading, sx, sy, sw, sl, sinv, cell_start, sky_tab, raw)
+        if noise_channel >= 0:
+            base = np.uint64(t) * np.uint64(N_INPUTS)
+            for c in range(N_INPUTS):
+                raw[c, noise_channel] = uniform_at(noise_seed, base + np.uint64(c))
+        for c in range(N_INPUTS):
+            value = alpha * raw[c, 0] + beta * raw[c, 1] + gamma * raw[c, 2]
+            f_in[c] = _sigmoid(gain * value + p[240])
+            if record:
+                trace[t, 11 + c] = value
+        for j in range(N_HIDDEN):
+            f_hid[j] = _sigmoid(hidden[j] + p[234 + j])
+        for k in range(N_HIDDEN):
+            drive = 0.0
+            for i in range(N_INPUTS):
+                drive += p[i * N_HIDDEN + k] * f_in[i]
+            for j in range(N_HIDDEN):
+                drive += p[150 + j * N_HIDDEN + k] * f_hid[j]
+            hidden[k] += step_s / p[228 + k] * (drive - hidden[k])
+        _outputs(p, hidden, f_out)
+        s_left = (f_out[1] - f_out[0]) * s_max
+        s_right = (f_out[3] - f_out[2]) * s_max
+        mix_sum = f_out[4] + f_out[5] + f_out[6]
+        if not (math.isfinite(s_left) and math.isfinite(s_right) and math.isfinite(mix_sum) and mix_sum > 0.0):
+            nonfinite = True
+            steps = t + 1
+            break
+        if record:
+            trace[t, 4] = s_left
+            trace[t, 5] = s_right
+            trace[t, 6] = alpha
+            trace[t, 7] = beta
+            trace[t, 8] = gamma
+        if perception == 0:
+            alpha, beta, gamma = f_out[4] / mix_sum, f_out[5] / mix_sum, f_out[6] / mix_sum
+        wheel_sum += wheel_term_jit(s_left, s_right, s_max)
+        x, y, heading = differential_drive_jit(x, y, heading, s_left, s_right, track, step_s)
+        steps = t + 1
+        now = _tile_at(x, y, centres, radius2)
+        if record:
+            trace[t, 0] = t
+            trace[t, 1] = x
+            trace[t, 2] = y
+            trace[t, 3] = heading
+            trace[t, 9] = 1.0 if now >= 0 else 0.0
+            trace[t, 10] = now
+        if now < 0:
+            left_road = True
+            break
+        tile = now
+        reached = max(reached, now)
+        if stop_at_penultimate and reached >= penultimate:
+            break
+    ratio = math.hypot(x - x0, y - y0) / d_ref
+    if nonfinite:
+        fitness = NONFINITE_TRIAL_FITNESS
+    else:
+        fitness = trial_fitness_jit(wheel_sum, ratio, tile == 0, left_road, h_reward, t_norm, eta, lam)
+    result[0] = fitness
+    result[1] = steps
+    result[2] = 1.0 if left_road else 0.0
+    result[3] = reached
+    result[4] = tile
+    result[5] = ratio
+    result[6] = wheel_sum
+    result[7] = 1.0 if nonfinite else 0.0
+    result[8] = x
+    result[9] = y
+    result[10] = heading
+
+
+@njit_parallel
+def _run_trials(params, genome_of, env_of, starts, noise_seeds, noise_channels, centres_all, tile_start, d_ref,
+                max_steps, s_max, track, step_s, radius, h_reward, t_norm, eta, lam, stop_at_penultimate, perception,
+                texels, road_table, ground_table, sx, sy, sw, sl, sinv, cell_start, sky_tabs, sky_of_env, results, traces):
+    n = genome_of.shape[0]
+    record = traces.shape[0] > 0
+    for i in numba.prange(n):
+        e = env_of[i]
+        trace = traces[i] if record else traces[0:0, 0]
+        run_trial(params[genome_of[i]], e, starts[e, 0], starts[e, 1], starts[e, 2], noise_seeds[e], noise_channels[e],
+                  centres_all[tile_start[e] : tile_start[e + 1]], d_ref[e], max_steps, s_max, track, step_s, radius,
+                  h_reward, t_norm, eta, lam, stop_at_penultimate, perception,
+                  texels, road_table, ground_table, sx, sy, sw, sl, sinv, cell_start, sky_tabs[sky_of_env[e]],
+                  results[i], trace)
+
+
+class TrialEngine:
+    """Runs genomes on a fixed list of environments (their world maps are built once)."""
+
+    def __init__(self, environments: list[Environment], settings: TrialSettings = TrialSettings(), camera: Camera = Camera()):
+        if not environments:
+            raise ValueError("a TrialEngine needs at least one environment")
+        if settings.perception not in PERCEPTION_MODES:
+            raise ValueError(f"unknown perception {settings.perception!r}: expected one of {', '.join(PERCEPTION_MODES)}")
+        if settings.sensor_preset not in PRESETS:
+            raise ValueError(f"unknown sensor preset {settings.sensor_preset!r}: expected one of {', '.join(PRESETS)}")
+        self.environments = list(environments)
+        self.settings = settings
+        worlds = [(env.scene, env.road) for env in self.environments]
+        self.sensor = FastSensor(build_sensor_maps(worlds, camera, settings.sensor_preset), [env.scene.sky for env in self.environments], camera, settings.sensor_preset)
+        roads = [env.road for env in self.environments]
+        self._centres = np.concatenate([r.centres for r in roads])
+        self._tile_start = np.concatenate([[0], np.cumsum([r.n_tiles for r in roads])]).astype(np.int64)
+        self._starts = np.array([[r.centres[0, 0], r.centres[0, 1], env.start_heading] for r, env in zip(roads, self.environments)])
+        self._d_ref = np.array([np.hypot(*(r.centres[-1] - r.centres[0])) for r in roads])
+        if np.any(self._d_ref <= 0):
+            raise ValueError("every road's last tile must lie away from its first (D_r > 0)")
+        self._noise_seeds = np.array([env.noise_seed for env in self.environments], dtype=np.uint64)
+        self._noise_channels = np.array([env.scene.noise_channel for env in self.environments], dtype=np.int64)
+
+    @property
+    def n_environments(self) -> int:
+        return len(self.environments)
+
+    def run(self, genomes: np.ndarray, trace: bool = False, max_steps: int | None = None) -> TrialResults:
+        """Every genome (n, 243) on every environment."""
+        genomes = np.atleast_2d(np.asarray(genomes, dtype=np.float64))
+        if genomes.ndim != 2 or genomes.shape[1] != N_GENES:
+            raise ValueError(f"genomes must be (n, {N_GENES}), got {genomes.shape}")
+        n_g, n_e = genomes.shape[0], self.n_environments
+        genome_of = np.repeat(np.arange(n_g), n_e)
+        env_of = np.tile(np.arange(n_e), n_g)
+        res = self.run_pairs(genomes, genome_of, env_of, trace, max_steps)
+        return TrialResults(**{k: (v.reshape((n_g, n_e) + v.shape[1:]) if v is not None else None) for k, v in res.items()})
+
+    def run_pairs(self, genomes, genome_of, env_of, trace=False, max_steps=None) -> dict:
+        """Chosen (genome, environment) pairs; flat result arrays."""
+        s = self.settings
+        steps = s.max_steps if max_steps is None else int(max_steps)
+        params = decode_batch(genomes, s.genes)
+        n = genome_of.size
+        results = np.empty((n, 11))
+        traces = np.full((n, steps, len(TRACE_COLUMNS)), np.nan) if trace else np.empty((0, 0, len(TRACE_COLUMNS)))
+        g = self.sensor.geometry
+        m = self.sensor.maps
+        f = s.fitness
+        with numba.parallel_chunksize(1):  # trials end at different times: hand them out one by one
+            _run_trials(
+                params, np.ascontiguousarray(genome_of, np.int64), np.ascontiguousarray(env_of, np.int64), self._starts,
+                self._noise_seeds, self._noise_channels, self._centres, self._tile_start, self._d_ref,
+                steps, s.robot.max_wheel_speed_mm_s, s.robot.track_m, s.robot.step_s, s.on_road_radius_m,
+                f.distance_reward, float(f.normaliser_steps), f.first_tile_factor, f.stayed_on_road_factor, s.stop_at_penultimate,
+                PERCEPTION_MODES[s.perception],
+                m.texels, m.road_table, m.ground_table, g.x, g.y, g.weight, g.level, g.inv_texel, g.cell_start,
+                self.sensor.sky_tables, self.sensor.sky_of_world, results, traces,
+            )
+        return dict(
+            fitness=results[:, 0], steps=results[:, 1].astype(np.int64), left_road=results[:, 2] > 0,
+            tiles_reached=results[:, 3].astype(np.int64), last_tile=results[:, 4].astype(np.int64),
+            distance_ratio=results[:, 5], wheel_sum=results[:, 6], nonfinite=results[:, 7] > 0,
+            final_pose=results[:, 8:11], trace=traces if trace else None,
+        )
