@@ -1,0 +1,63 @@
+import math
+
+import numpy as np
+import pytest
+
+from roadevo.controller import ctrnn
+from roadevo.controller.ctrnn import GeneRanges, N_GENES, decode, decode_batch, euler_step, motor_and_colour, outputs
+
+
+def test_layout_covers_every_gene_once():
+    covered = np.zeros(N_GENES, int)
+    for _, lo, hi, _ in ctrnn.layout_table():
+        covered[lo:hi] += 1
+    assert N_GENES == 243 and np.all(covered == 1)
+    assert 25 * 6 + 6 * 6 + 6 * 7 == 228
+
+
+def test_decode_ranges():
+    lo, hi = decode(np.zeros(N_GENES)), decode(np.ones(N_GENES))
+    assert np.all(lo.w_in == -4) and np.all(hi.w_out == 4)
+    assert np.allclose(lo.tau, 0.2) and np.allclose(hi.tau, 100.0)
+    assert lo.gain == 1.0 and hi.gain == 13.0 and lo.bias_input == -4 and hi.bias_output == 4
+    mid = decode(np.full(N_GENES, 0.5))
+    assert math.isclose(mid.tau[0], math.sqrt(0.2 * 100.0))  # log-linear: geometric mean at 0.5
+    custom = decode(np.ones(N_GENES), GeneRanges(weight=(-1.0, 2.0)))
+    assert np.all(custom.w_hh == 2.0)
+
+
+def test_decode_batch_matches_decode_in_genome_layout():
+    g = np.random.default_rng(0).random((3, N_GENES))
+    flat = decode_batch(g)
+    net = decode(g[1])
+    assert np.allclose(flat[1, ctrnn.W_IN].reshape(25, 6), net.w_in)
+    assert np.allclose(flat[1, ctrnn.W_OUT].reshape(6, 7), net.w_out)
+    assert np.allclose(flat[1, ctrnn.TAU], net.tau) and flat[1, ctrnn.GAIN] == net.gain
+
+
+def test_one_euler_step_by_hand():
+    """All genes 0.5 except a few: weights 0, biases 0, tau = sqrt(20), gain 7; one input weight set."""
+    g = np.full(N_GENES, 0.5)
+    g[0 * 6 + 2] = 0.75  # w(sensor 0 -> hidden 2) = 2.0
+    g[150 + 2 * 6 + 2] = 0.25  # w(hidden 2 -> hidden 2) = -2.0
+    g[186 + 2 * 7 + 4] = 1.0  # w(hidden 2 -> output 4, alpha) = 4.0
+    net = decode(g)
+    inputs = np.zeros(25)
+    inputs[0] = 0.5
+    h = euler_step(net, np.zeros(6), inputs, 0.2)
+    # f_in0 = s(7*0.5 + 0) = s(3.5); f_hidden = s(0) = 0.5 for all
+    drive = 2.0 * (1 / (1 + math.exp(-3.5))) + (-2.0) * 0.5
+    expected = 0.2 / math.sqrt(20.0) * drive
+    assert math.isclose(h[2], expected, rel_tol=1e-12)
+    assert np.allclose(np.delete(h, 2), 0.0)
+    f = outputs(net, h)
+    f_h2 = 1 / (1 + math.exp(-expected))
+    assert math.isclose(f[4], 1 / (1 + math.exp(-4.0 * f_h2)), rel_tol=1e-12)
+    assert math.isclose(f[0], 0.5) and math.isclose(f[5], 0.5)
+    m_l, m_r, a, b, c = motor_and_colour(f)
+    assert m_l == 0.0 and m_r == 0.0 and math.isclose(a + b + c, 1.0) and a > b == c
+
+
+def test_bad_genome_shape():
+    with pytest.raises(ValueError, match="243"):
+        decode(np.zeros(10))

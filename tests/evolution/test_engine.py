@@ -1,0 +1,108 @@
+import math
+
+import numba
+import numpy as np
+import pytest
+
+from roadevo.evaluation.oracle import oracle_trial
+from roadevo.evolution.engine import Environment, TrialEngine, TrialSettings
+from roadevo.scene.road import bend_road, straight_road
+from roadevo.scene.scenes import colour_scene
+from tests.helpers import straight_driver_genome
+
+
+def _genomes(n, seed=11):
+    return np.random.default_rng(seed).random((n, 243))
+
+
+def test_engine_matches_numpy_oracle_step_by_step(six_environments):
+    genomes = np.concatenate([_genomes(4), straight_driver_genome()[None]])
+    engine = TrialEngine(six_environments)
+    res = engine.run(genomes, trace=True)
+    checked_long = 0
+    for i in range(genomes.shape[0]):
+        for e in (0, 4):
+            summary, trace = oracle_trial(genomes[i], six_environments[e])
+            n = res.steps[i, e]
+            assert summary["steps"] == n
+            assert np.allclose(res.trace[i, e, :n], trace, rtol=0, atol=1e-9)
+            assert math.isclose(res.fitness[i, e], summary["fitness"], rel_tol=1e-12, abs_tol=1e-9)
+            assert res.left_road[i, e] == summary["left_road"] and res.tiles_reached[i, e] == summary["tiles_reached"]
+            checked_long += n > 20
+    assert checked_long >= 2  # the comparison covered trials that actually drove
+
+
+@pytest.mark.parametrize("perception", ["grey", "fixed"])
+def test_frozen_perception_matches_oracle(six_environments, perception):
+    settings = TrialSettings(perception=perception)
+    g = _genomes(1, 5)[0]
+    res = TrialEngine(six_environments[:3], settings).run(g[None], trace=True)
+    for e in range(3):
+        summary, trace = oracle_trial(g, six_environments[e], settings)
+        n = res.steps[0, e]
+        assert np.allclose(res.trace[0, e, :n], trace, atol=1e-9)
+        mix = res.trace[0, e, :n, 6:9]
+        assert np.allclose(mix, mix[0])  # never changes during the trial
+        if perception == "grey":
+            assert np.allclose(mix, 1 / 3)
+
+
+def test_bit_identical_whatever_the_thread_count(six_environments):
+    genomes = _genomes(12, 3)
+    engine = TrialEngine(six_environments)
+    before = numba.get_num_threads()
+    try:
+        numba.set_num_threads(1)
+        one = engine.run(genomes)
+        numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+        many = engine.run(genomes)
+    finally:
+        numba.set_num_threads(before)
+    for name in ("fitness", "steps", "final_pose", "wheel_sum"):
+        assert np.array_equal(getattr(one, name), getattr(many, name)), name
+
+
+def test_common_random_numbers_same_genome_same_result(six_environments):
+    g = _genomes(1, 9)
+    res = TrialEngine(six_environments).run(np.concatenate([g, g, g]))
+    assert np.array_equal(res.fitness[0], res.fitness[1]) and np.array_equal(res.fitness[0], res.fitness[2])
+
+
+def test_straight_driver_succeeds_on_straight_road_and_fails_sharp_bend():
+    scene = colour_scene(2)
+    settings = TrialSettings(max_steps=1000, stop_at_penultimate=True)
+    envs = [Environment(scene, straight_road(28), 0.0, 1), Environment(scene, bend_road(40, 28, "left"), 0.0, 1)]
+    res = TrialEngine(envs, settings).run(straight_driver_genome()[None])
+    assert res.tiles_reached[0, 0] >= 26 and not res.left_road[0, 0]
+    assert res.left_road[0, 1] and res.tiles_reached[0, 1] < 10
+
+
+def test_fitness_terms_of_a_straight_full_run():
+    """Straight driver on a long straight road for the paper's 180 steps: never leaves, λ = 1.2."""
+    env = Environment(colour_scene(1), straight_road(60), 0.0, 7)
+    res = TrialEngine([env]).run(straight_driver_genome()[None])
+    assert res.steps[0, 0] == 180 and not res.left_road[0, 0]
+    s = res.wheel_sum[0, 0] / 180  # mean g per step; both wheels equal, so g = S_l + S_r
+    dist = res.final_pose[0, 0, 0]
+    assert math.isclose(dist, 180 * 0.2 * s / 2000, rel_tol=1e-9)  # x advanced = v * t
+    d_ref = 59 * 0.75 * 1.4
+    assert math.isclose(res.fitness[0, 0], 1.2 * (s + 1000 * dist / d_ref), rel_tol=1e-9)
+
+
+def test_backwards_driver_stays_on_first_tile_and_is_halved():
+    env = Environment(colour_scene(1), straight_road(20), 0.0, 7)
+    res = TrialEngine([env]).run(straight_driver_genome(-1.0)[None])
+    assert res.left_road[0, 0] and res.last_tile[0, 0] == 0
+    s_sum = res.wheel_sum[0, 0]
+    assert s_sum < 0
+    expected = 0.5 * (s_sum / 180 + 1000 * res.distance_ratio[0, 0])
+    assert math.isclose(res.fitness[0, 0], expected, rel_tol=1e-12)
+
+
+def test_nonfinite_network_ends_the_trial_as_the_worst(six_environments):
+    g = _genomes(1, 2)[0]
+    engine = TrialEngine(six_environments[:1])
+    bad = np.full((1, 243), np.nan)
+    res = engine.run(np.concatenate([g[None], bad]))
+    assert res.nonfinite[1, 0] and res.steps[1, 0] == 1
+    assert res.fitness[1, 0] < -720 < res.fitness[0, 0]

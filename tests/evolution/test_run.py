@@ -1,0 +1,91 @@
+import csv
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from roadevo.config import config_from_dict, load_config
+from roadevo.evolution.run import draw_environments, evolve
+
+SMALL = {
+    "seed": 4,
+    "generations": 6,
+    "ga": {"population": 8, "elites": 2, "parents": 4},
+    "environments": {"roads_per_generation": 1, "scenes": [1, 2], "tiles": 8},
+    "trial": {"max_steps": 40},
+    "run": {"checkpoint_seconds": 0.0},
+}
+
+
+def _deterministic_columns(run_dir: Path):
+    with open(run_dir / "generations.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    return [{k: v for k, v in r.items() if k != "seconds"} for r in rows]
+
+
+def test_same_seed_same_files(tmp_path):
+    cfg = config_from_dict(SMALL)
+    evolve(cfg, tmp_path / "a")
+    evolve(cfg, tmp_path / "b")
+    assert _deterministic_columns(tmp_path / "a") == _deterministic_columns(tmp_path / "b")
+    a, b = np.load(tmp_path / "a" / "best_genomes.npy"), np.load(tmp_path / "b" / "best_genomes.npy")
+    assert a.shape == (6, 243) and np.array_equal(a, b)
+    assert (tmp_path / "a" / "config.toml").read_text() == (tmp_path / "b" / "config.toml").read_text()
+    assert load_config(tmp_path / "a" / "config.toml") == cfg
+    other = config_from_dict({**SMALL, "seed": 5})
+    evolve(other, tmp_path / "c")
+    assert not np.array_equal(a, np.load(tmp_path / "c" / "best_genomes.npy"))
+
+
+def test_environments_are_new_each_generation_and_shared_within(tmp_path):
+    cfg = config_from_dict(SMALL)
+    e0, e1 = draw_environments(cfg, 0), draw_environments(cfg, 1)
+    assert len(e0) == 2 and e0[0].road is e0[1].road  # one road in both scenes
+    assert not np.allclose(e0[0].road.centres, e1[0].road.centres)
+    assert e0[0].noise_seed != e0[1].noise_seed
+    again = draw_environments(cfg, 0)
+    assert np.array_equal(again[0].road.centres, e0[0].road.centres) and again[1].noise_seed == e0[1].noise_seed
+
+
+def test_refuses_to_overwrite_and_resume_needs_a_run(tmp_path):
+    from roadevo.errors import RunDirError
+
+    cfg = config_from_dict({**SMALL, "generations": 1})
+    evolve(cfg, tmp_path / "r")
+    with pytest.raises(RunDirError, match="--resume"):
+        evolve(cfg, tmp_path / "r")
+    with pytest.raises(RunDirError, match="config.toml"):
+        evolve(cfg, tmp_path / "empty", resume=True)
+
+
+@pytest.mark.slow
+def test_resume_after_kill_9_matches_uninterrupted_run(tmp_path):
+    import tomli_w
+
+    cfg_data = {**SMALL, "generations": 40}
+    cfg_file = tmp_path / "small.toml"
+    cfg_file.write_text(tomli_w.dumps(cfg_data))
+    evolve(config_from_dict(cfg_data), tmp_path / "straight")
+    killed = tmp_path / "killed"
+    cmd = [sys.executable, "-m", "roadevo", "evolve", "--config", str(cfg_file), "--out", str(killed), "--quiet"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 240
+    while time.time() < deadline:
+        if (killed / "generations.csv").exists() and len((killed / "generations.csv").read_text().splitlines()) > 6:
+            break
+        time.sleep(0.05)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    done_before = len((killed / "generations.csv").read_text().splitlines()) - 1
+    assert 0 < done_before < 40, "the kill should land mid-run"
+    subprocess.run(cmd + ["--resume"], check=True, timeout=600)
+    assert _deterministic_columns(killed) == _deterministic_columns(tmp_path / "straight")
+    assert np.array_equal(np.load(killed / "best_genomes.npy"), np.load(tmp_path / "straight" / "best_genomes.npy"))
+    with np.load(killed / "checkpoint.npz") as a, np.load(tmp_path / "straight" / "checkpoint.npz") as b:
+        assert np.array_equal(a["population"], b["population"])
+    assert not list(killed.glob("*.tmp"))

@@ -1,0 +1,52 @@
+import pytest
+
+from roadevo.config import ExperimentConfig, config_from_dict, config_to_toml, load_config
+from roadevo.errors import ConfigError
+
+
+def test_default_is_the_paper():
+    c = ExperimentConfig()
+    assert (c.ga.population, c.ga.elites, c.ga.parents, c.generations) == (60, 3, 30, 2000)
+    assert (c.ga.crossover_rate, c.ga.mutation_rate, c.ga.mutation_sigma) == (0.3, 0.05, 0.1)
+    assert (c.trial.max_steps, c.fitness.distance_reward, c.fitness.normaliser_steps) == (180, 1000.0, 180)
+    assert (c.fitness.first_tile_factor, c.fitness.stayed_on_road_factor) == (0.5, 1.2)
+    assert (c.environments.roads_per_generation, c.environments.scenes, c.environments.tiles) == (2, (1, 2, 3), 20)
+    assert (c.robot.max_wheel_speed_mm_s, c.robot.step_s, c.trial.on_road_radius_m) == (300.0, 0.2, 0.6)
+
+
+def test_toml_round_trip(tmp_path):
+    p = tmp_path / "c.toml"
+    p.write_text(config_to_toml(ExperimentConfig()))
+    assert load_config(p) == ExperimentConfig()
+    assert "roadevo_version" in p.read_text()
+
+
+@pytest.mark.parametrize(
+    "data, key",
+    [
+        ({"ga": {"popsize": 10}}, "ga.popsize"),
+        ({"generation": 10}, "generation"),
+        ({"ga": {"population": "60"}}, "ga.population"),
+        ({"ga": {"population": 6.5}}, "ga.population"),
+        ({"ga": {"crossover_rate": 1.5}}, "ga.crossover_rate"),
+        ({"trial": {"perception": "colour"}}, "trial.perception"),
+        ({"environments": {"scenes": [1, 4]}}, "environments.scenes[1]"),
+        ({"ga": {"elites": 60}}, "ga.elites"),
+        ({"genes": {"tau": [0.05, 10.0]}}, "genes.tau"),
+        ({"ga": 3}, "ga"),
+        ({"trial": {"max_steps": True}}, "trial.max_steps"),
+    ],
+)
+def test_bad_configs_name_the_key(data, key):
+    with pytest.raises(ConfigError) as e:
+        config_from_dict(data, "my.toml")
+    assert key in str(e.value) and "my.toml" in str(e.value)
+
+
+def test_unreadable_and_malformed_files(tmp_path):
+    with pytest.raises(ConfigError, match="cannot read"):
+        load_config(tmp_path / "missing.toml")
+    bad = tmp_path / "bad.toml"
+    bad.write_text("seed = = 3")
+    with pytest.raises(ConfigError, match="bad.toml.*TOML"):
+        load_config(bad)
