@@ -38,13 +38,16 @@ def baseline_poses(road, n: int, seed: int = 0) -> np.ndarray:
     return np.column_stack([x, y, h + np.radians(rng.uniform(-30, 30, n))])
 
 
-def _best_rate(fn, n_frames: int, repeats: int) -> float:
-    best = np.inf
+def _best_rates(fns, n_frames: int, repeats: int) -> list[float]:
+    """Frames/s of each function, best of ``repeats``; interleaved so that a busy spell on the
+    machine does not fall on one of them only."""
+    best = [np.inf] * len(fns)
     for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t0)
-    return n_frames / best
+        for i, fn in enumerate(fns):
+            t0 = time.perf_counter()
+            fn()
+            best[i] = min(best[i], time.perf_counter() - t0)
+    return [n_frames / b for b in best]
 
 
 def measure_opengl(n_frames: int = 500, n_check: int = 24, repeats: int = 3, scene_number: int = 1, seed: int = 0) -> dict:
@@ -73,12 +76,14 @@ def measure_opengl(n_frames: int = 500, n_check: int = 24, repeats: int = 3, sce
         with gl:
             gl.grid(poses[:20])  # first draws compile llvmpipe's shader variants
 
-            def readback_only():
+            def readback_only(gl=gl):
                 for _ in gl.iter_frames(poses):
                     pass
 
-            r_readback = _best_rate(readback_only, n_frames, repeats)
-            r_grid = _best_rate(lambda: gl.grid(poses), n_frames, repeats)
+            def with_grid(gl=gl):
+                gl.grid(poses)
+
+            r_readback, r_grid = _best_rates([readback_only, with_grid], n_frames, repeats)
             image = gl.render(check)
             grid = gl.grid(check)
             out.setdefault("opengl_renderer", gl.info.get("GL_RENDERER", "?"))

@@ -146,7 +146,7 @@ def create_context():
     except ImportError as e:
         raise OptionalDependencyError(f"the OpenGL baseline needs moderngl, which is not installed ({e}); install: {INSTALL_HINT}") from None
     errors = []
-    for kwargs in (dict(backend="egl"), {}):
+    for kwargs in ({"backend": "egl"}, {}):
         try:
             return moderngl.create_standalone_context(require=_GLSL_VERSION, **kwargs)
         except Exception as e:  # moderngl/glcontext raise bare Exception or ValueError for missing libraries
@@ -186,7 +186,8 @@ class OpenGLRenderer:
     Poses are ``(n, 3)`` = (x, y, heading rad), as for :func:`roadevo.camera.render.render`.
     ``framebuffer`` is ``"float32"`` (agrees with the reference to texture filtering
     precision) or ``"rgba8"`` (what a default window framebuffer gives: 8 bits a channel,
-    quantised to 1/255, and cheaper to read back). The context is released by :meth:`close` or a ``with`` block.
+    quantised to 1/255, and cheaper to blend and read back). The context is released by
+    :meth:`close` or a ``with`` block.
     """
 
     def __init__(self, scene: Scene, road: Road, camera: Camera = Camera(), framebuffer: str = "float32"):
@@ -259,7 +260,7 @@ class OpenGLRenderer:
             prog["far_m"].value = cam.far_m
             prog["eye_z"].value = cam.mount_height_m
             prog["tex"].value = 0
-        # Half a diagonal margin is plenty: every ground point within far_m lies inside the square.
+        # Every ground point within far_m of the camera lies inside a square of half-side far_m.
         self._ground_prog["radius"].value = 1.05 * cam.far_m
         self._ground_prog["inv_size"].value = inv_size
         self._sky_prog["tex"].value = 0
@@ -279,6 +280,9 @@ class OpenGLRenderer:
     def _draw(self, pose) -> None:
         """Draw one pose into the framebuffer (left on the GPU)."""
         import moderngl
+
+        if self.ctx is None:
+            raise RuntimeError("this OpenGLRenderer is closed; create a new one")
 
         cam = self.camera
         x0, y0, hd = float(pose[0]), float(pose[1]), float(pose[2])
