@@ -113,18 +113,25 @@ def _tile_at(x, y, centres, radius2):
 
 
 @njit_serial
-def _outputs(p, hidden, f_out):
+def _hidden_rates(p, hidden, f_hid):
+    for j in range(N_HIDDEN):
+        f_hid[j] = _sigmoid(hidden[j] + p[234 + j])
+
+
+@njit_serial
+def _outputs(p, f_hid, f_out):
+    """Output firing rates from the hidden firing rates (equation 3 and the output bias)."""
     for o in range(N_OUTPUTS):
         acc = 0.0
         for j in range(N_HIDDEN):
-            acc += p[186 + j * N_OUTPUTS + o] * _sigmoid(hidden[j] + p[234 + j])
+            acc += p[186 + j * N_OUTPUTS + o] * f_hid[j]
         f_out[o] = _sigmoid(acc + p[241])
 
 
 @njit_serial
 def run_trial(p, e, x, y, heading, noise_seed, noise_channel, centres, d_ref, max_steps, s_max, track, step_s,
               radius, h_reward, t_norm, eta, lam, stop_at_penultimate, perception,
-              texels, road_table, ground_table, sx, sy, sw, sl, sinv, cell_start, sky_tab, result, trace):
+              texels, road_table, ground_table, texel_m, kx, ky, kw, kcell, level_start, sky_tab, result, trace):
     """One robot, one environment. ``p``: decoded parameters (243,) in genome layout.
     Writes ``result`` = (fitness, steps, left_road, tiles_reached, last_tile, distance_ratio,
     wheel_sum, nonfinite, x, y, heading) and, if ``trace`` has rows, one row per step."""
@@ -134,7 +141,8 @@ def run_trial(p, e, x, y, heading, noise_seed, noise_channel, centres, d_ref, ma
     f_in = np.empty(N_INPUTS)
     f_out = np.empty(N_OUTPUTS)
     raw = np.empty((N_INPUTS, 3))
-    _outputs(p, hidden, f_out)
+    _hidden_rates(p, hidden, f_hid)  # f_hid always holds the rates of the current hidden state
+    _outputs(p, f_hid, f_out)
     mix_sum = f_out[4] + f_out[5] + f_out[6]
     alpha, beta, gamma = f_out[4] / mix_sum, f_out[5] / mix_sum, f_out[6] / mix_sum
     if perception == 1:
@@ -150,7 +158,7 @@ def run_trial(p, e, x, y, heading, noise_seed, noise_channel, centres, d_ref, ma
     tile = 0
     reached = 0
     for t in range(max_steps):
-        sense_one(texels, road_table, ground_table, e, x, y, heading, sx, sy, sw, sl, sinv, cell_start, sky_tab, raw)
+        sense_one(texels, road_table, ground_table, e, x, y, heading, kx, ky, kw, kcell, level_start, texel_m, sky_tab, raw)
         if noise_channel >= 0:
             base = np.uint64(t) * np.uint64(N_INPUTS)
             for c in range(N_INPUTS):
@@ -160,8 +168,6 @@ def run_trial(p, e, x, y, heading, noise_seed, noise_channel, centres, d_ref, ma
             f_in[c] = _sigmoid(gain * value + p[240])
             if record:
                 trace[t, 11 + c] = value
-        for j in range(N_HIDDEN):
-            f_hid[j] = _sigmoid(hidden[j] + p[234 + j])
         for k in range(N_HIDDEN):
             drive = 0.0
             for i in range(N_INPUTS):
@@ -169,7 +175,8 @@ def run_trial(p, e, x, y, heading, noise_seed, noise_channel, centres, d_ref, ma
             for j in range(N_HIDDEN):
                 drive += p[150 + j * N_HIDDEN + k] * f_hid[j]
             hidden[k] += step_s / p[228 + k] * (drive - hidden[k])
-        _outputs(p, hidden, f_out)
+        _hidden_rates(p, hidden, f_hid)
+        _outputs(p, f_hid, f_out)
         s_left = (f_out[1] - f_out[0]) * s_max
         s_right = (f_out[3] - f_out[2]) * s_max
         mix_sum = f_out[4] + f_out[5] + f_out[6]
@@ -224,7 +231,7 @@ def run_trial(p, e, x, y, heading, noise_seed, noise_channel, centres, d_ref, ma
 @njit_parallel
 def _run_trials(params, genome_of, env_of, starts, noise_seeds, noise_channels, centres_all, tile_start, d_ref,
                 max_steps, s_max, track, step_s, radius, h_reward, t_norm, eta, lam, stop_at_penultimate, perception,
-                texels, road_table, ground_table, sx, sy, sw, sl, sinv, cell_start, sky_tabs, sky_of_env, results, traces):
+                texels, road_table, ground_table, texel_m, kx, ky, kw, kcell, level_start, sky_tabs, sky_of_env, results, traces):
     n = genome_of.shape[0]
     record = traces.shape[0] > 0
     for i in numba.prange(n):
@@ -233,7 +240,7 @@ def _run_trials(params, genome_of, env_of, starts, noise_seeds, noise_channels, 
         run_trial(params[genome_of[i]], e, starts[e, 0], starts[e, 1], starts[e, 2], noise_seeds[e], noise_channels[e],
                   centres_all[tile_start[e] : tile_start[e + 1]], d_ref[e], max_steps, s_max, track, step_s, radius,
                   h_reward, t_norm, eta, lam, stop_at_penultimate, perception,
-                  texels, road_table, ground_table, sx, sy, sw, sl, sinv, cell_start, sky_tabs[sky_of_env[e]],
+                  texels, road_table, ground_table, texel_m[e], kx, ky, kw, kcell, level_start, sky_tabs[sky_of_env[e]],
                   results[i], trace)
 
 
@@ -294,7 +301,7 @@ class TrialEngine:
                 steps, s.robot.max_wheel_speed_mm_s, s.robot.track_m, s.robot.step_s, s.on_road_radius_m,
                 f.distance_reward, float(f.normaliser_steps), f.first_tile_factor, f.stayed_on_road_factor, s.stop_at_penultimate,
                 PERCEPTION_MODES[s.perception],
-                m.texels, m.road_table, m.ground_table, g.x, g.y, g.weight, g.level, g.inv_texel, g.cell_start,
+                m.texels, m.road_table, m.ground_table, m.texel_m, g.kernel_x, g.kernel_y, g.kernel_weight, g.kernel_cell, g.level_start,
                 self.sensor.sky_tables, self.sensor.sky_of_world, results, traces,
             )
         return dict(

@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from roadevo.errors import TextureError
+from roadevo.scene.road import SPACING_FRACTION
 
 ROAD_TEXELS = 140
 """Road texture resolution (1 cm per texel over a 1.40 m tile)."""
@@ -66,6 +67,9 @@ def fractal_noise(rng: np.random.Generator, n: int, beta: float = 1.6, min_perio
 
 def smooth_noise_1d(rng: np.random.Generator, n: int, cycles: int) -> np.ndarray:
     """Periodic smooth noise of length n with at most ``cycles`` oscillations, zero mean, unit std."""
+    cycles = min(cycles, (n - 1) // 2)  # short images (a narrow texture file) hold fewer oscillations
+    if cycles < 1:
+        return np.zeros(n)
     spec = np.zeros(n // 2 + 1, complex)
     k = np.arange(1, cycles + 1)
     spec[k] = (rng.standard_normal(cycles) + 1j * rng.standard_normal(cycles)) / k
@@ -130,9 +134,17 @@ def scene_texture(scene: int, surface: str, seed: int = 0) -> Texture:
     n = ROAD_TEXELS if surface == "road" else GROUND_TEXELS
     size = 1.40 if surface == "road" else GROUND_TILE_M
     grain = SCENE_TEXTURE_STD * np.clip(fractal_noise(rng, n), -3.5, 3.5)
-    grain -= grain.mean()
+    if surface == "road":
+        alpha = fade_alpha(rng, n, size)
+        # Zero mean where the road is seen: opaque, and behind the front strip that the next
+        # tile covers (a zero mean over the whole texture left a grey contrast up to 0.011).
+        u = (np.arange(n) + 0.5) / n * size - size / 2
+        seen = (alpha == 1.0) & (u < SPACING_FRACTION * size - size / 2)[None, :]
+        grain -= grain[seen].mean()
+    else:
+        alpha = None
+        grain -= grain.mean()
     rgb = np.asarray(scene_channel_values(scene, surface))[None, None, :] + grain[..., None]
-    alpha = fade_alpha(rng, n, size) if surface == "road" else None
     return _from_rgb(rgb, alpha, size, f"scene{scene}-{surface}")
 
 

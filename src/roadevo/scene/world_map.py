@@ -264,38 +264,8 @@ def map_bilinear_slow(texels, road_table, ground_table, inv_texel, e, level, x, 
     )
 
 
-@njit_inline
-def map_bilinear(texels, road_table, ground_table, level_table, inv_texel, e, level, x, y):
-    """:func:`map_bilinear_slow` with a fast path for the common case, all four taps inside the
-    road map. ``level_table`` is ``road_table[e]`` copied into a local (levels, 5) array once per
-    robot and frame: table look-ups per sample cost more than the sample."""
-    fc = x * inv_texel - 0.5
-    fr = y * inv_texel - 0.5
-    j0 = _floor_int(fc)
-    i0 = _floor_int(fr)
-    rows = level_table[level, 1]
-    cols = level_table[level, 2]
-    ri = i0 - level_table[level, 3]
-    cj = j0 - level_table[level, 4]
-    if ri >= 0 and ri + 1 < rows and cj >= 0 and cj + 1 < cols:
-        tc = fc - j0
-        tr = fr - i0
-        p = level_table[level, 0] + (ri * cols + cj) * 3
-        q = p + cols * 3
-        w00 = (1 - tr) * (1 - tc)
-        w01 = (1 - tr) * tc
-        w10 = tr * (1 - tc)
-        w11 = tr * tc
-        return (
-            w00 * texels[p] + w01 * texels[p + 3] + w10 * texels[q] + w11 * texels[q + 3],
-            w00 * texels[p + 1] + w01 * texels[p + 4] + w10 * texels[q + 1] + w11 * texels[q + 4],
-            w00 * texels[p + 2] + w01 * texels[p + 5] + w10 * texels[q + 2] + w11 * texels[q + 5],
-        )
-    return map_bilinear_slow(texels, road_table, ground_table, inv_texel, e, level, x, y)
-
-
 def map_bilinear_numpy(maps: WorldMaps, e: int, level: int, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """NumPy twin of :func:`map_bilinear` for arrays of points: (n, 3) float64."""
+    """NumPy twin of the sensor's map sampling (fast path and :func:`map_bilinear_slow`) for arrays of points: (n, 3) float64."""
     t = maps.texel_m[e] * 2**level
     fc = np.asarray(x) / t - 0.5
     fr = np.asarray(y) / t - 0.5
