@@ -60,7 +60,16 @@ def test_refuses_to_overwrite_and_resume_needs_a_run(tmp_path):
     with pytest.raises(RunDirError, match="--resume"):
         evolve(cfg, tmp_path / "r")
     with pytest.raises(RunDirError, match="config.toml"):
-        evolve(cfg, tmp_path / "empty", resume=True)
+        evolve(None, tmp_path / "empty", resume=True)
+    with pytest.raises(RunDirError, match="another config"):
+        evolve(config_from_dict({**SMALL, "seed": 99}), tmp_path / "r", resume=True)
+
+
+def test_resume_extends_a_finished_run_like_a_longer_one(tmp_path):
+    evolve(config_from_dict({**SMALL, "generations": 3}), tmp_path / "short")
+    evolve(None, tmp_path / "short", resume=True, generations=6)
+    evolve(config_from_dict(SMALL), tmp_path / "long")
+    assert _deterministic_columns(tmp_path / "short") == _deterministic_columns(tmp_path / "long")
 
 
 @pytest.mark.slow
@@ -83,7 +92,7 @@ def test_resume_after_kill_9_matches_uninterrupted_run(tmp_path):
     proc.wait()
     done_before = len((killed / "generations.csv").read_text().splitlines()) - 1
     assert 0 < done_before < 40, "the kill should land mid-run"
-    subprocess.run(cmd + ["--resume"], check=True, timeout=600)
+    subprocess.run([sys.executable, "-m", "roadevo", "evolve", "--out", str(killed), "--resume", "--quiet"], check=True, timeout=600)
     assert _deterministic_columns(killed) == _deterministic_columns(tmp_path / "straight")
     assert np.array_equal(np.load(killed / "best_genomes.npy"), np.load(tmp_path / "straight" / "best_genomes.npy"))
     with np.load(killed / "checkpoint.npz") as a, np.load(tmp_path / "straight" / "checkpoint.npz") as b:

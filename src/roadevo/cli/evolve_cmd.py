@@ -47,7 +47,12 @@ def resolve_config(args) -> ExperimentConfig:
 
 def run(args) -> int:
     from roadevo.config import config_to_toml
+    from roadevo.errors import ConfigError
 
+    if args.resume and (args.config or args.seed is not None):
+        raise ConfigError("--resume continues the run in --out with its saved config.toml: drop --config/--seed")
+    if args.resume and not args.out:
+        raise ConfigError("--resume needs --out RUN_DIR")
     cfg = resolve_config(args)
     if args.print_config:
         print(config_to_toml(cfg), end="")
@@ -58,7 +63,7 @@ def run(args) -> int:
         raise ConfigError(f"--runs must be >= 1, got {args.runs}")
     if args.runs == 1:
         out = args.out or Path("runs") / f"seed-{cfg.seed}"
-        _evolve_one(cfg, out, args.resume, args.quiet)
+        _evolve_one(None if args.resume else cfg, out, args.resume, args.quiet, generations=args.generations)
         return 0
     from roadevo.evaluation.multirun import evolve_many
 
@@ -66,7 +71,7 @@ def run(args) -> int:
     return 0
 
 
-def _evolve_one(cfg: ExperimentConfig, out: Path, resume: bool, quiet: bool, position: int = 0) -> None:
+def _evolve_one(cfg: ExperimentConfig | None, out: Path, resume: bool, quiet: bool, position: int = 0, generations: int | None = None) -> None:
     from roadevo.evolution.run import evolve
     from tqdm import tqdm
 
@@ -81,7 +86,7 @@ def _evolve_one(cfg: ExperimentConfig, out: Path, resume: bool, quiet: bool, pos
         bar.set_postfix(best=f"{rec['best_fitness']:.1f}", mean=f"{rec['mean_fitness']:.1f}", refresh=False)
         bar.update(1)
 
-    state = evolve(cfg, out, resume=resume, on_generation=progress)
+    state = evolve(cfg, out, resume=resume, generations=generations, on_generation=progress)
     if bar is not None:
         bar.close()
     if not quiet:

@@ -10,6 +10,7 @@ continues exactly where an uninterrupted run would have been.
 from __future__ import annotations
 
 import csv
+import dataclasses
 import io
 import math
 import os
@@ -142,31 +143,42 @@ def load_checkpoint(out: Path, cfg: ExperimentConfig) -> RunState:
         raise RunDirError(f"{path}: unreadable checkpoint ({e})") from None
 
 
-def prepare_run_dir(out: Path, cfg: ExperimentConfig, resume: bool) -> tuple[ExperimentConfig, RunState]:
-    """Create (or reopen with ``resume``) a run directory; return the config to use and the state."""
-    out.mkdir(parents=True, exist_ok=True)
+def prepare_run_dir(out: Path, cfg: ExperimentConfig | None, resume: bool, generations: int | None = None) -> tuple[ExperimentConfig, RunState]:
+    """Create a run directory for ``cfg``, or with ``resume`` reopen one (its saved config rules;
+    ``generations`` may extend it). Returns the config to use and the state to continue from."""
     cfg_path = out / CONFIG_FILE
     if resume:
         if not cfg_path.exists():
             raise RunDirError(f"{out}: cannot resume: no {CONFIG_FILE} (not a run directory)")
         saved = load_config(cfg_path)
-        if saved.generations != cfg.generations and cfg.generations > saved.generations:
-            saved = type(saved)(**{**saved.__dict__, "generations": cfg.generations})
+        if cfg is not None and dataclasses.replace(cfg, generations=saved.generations) != saved:
+            raise RunDirError(f"{out}: the run was started with another config; resume it without --config/--seed")
+        if generations is not None and generations != saved.generations:
+            done = len(read_generations(out)) if (out / GENERATIONS_FILE).exists() else 0
+            if generations < done:
+                raise RunDirError(f"{out}: cannot shorten the run to {generations} generations: {done} are done")
+            saved = dataclasses.replace(saved, generations=generations)
             _atomic_write_bytes(cfg_path, config_to_toml(saved).encode())
         if not (out / CHECKPOINT_FILE).exists():
             return saved, RunState(0, initial_population(rng_for(saved, STREAM_INITIAL, 0), saved.ga, N_GENES))
         return saved, load_checkpoint(out, saved)
+    if cfg is None:
+        raise ValueError("a new run needs a config")
+    if generations is not None:
+        cfg = dataclasses.replace(cfg, generations=generations)
     if (out / CHECKPOINT_FILE).exists():
         raise RunDirError(f"{out}: already holds a run; use --resume to continue it or choose another --out")
+    out.mkdir(parents=True, exist_ok=True)
     _atomic_write_bytes(cfg_path, config_to_toml(cfg).encode())
     return cfg, RunState(0, initial_population(rng_for(cfg, STREAM_INITIAL, 0), cfg.ga, N_GENES))
 
 
-def evolve(cfg: ExperimentConfig, out: str | Path, resume: bool = False,
+def evolve(cfg: ExperimentConfig | None, out: str | Path, resume: bool = False, generations: int | None = None,
            on_generation: Callable[[dict, int], None] | None = None) -> RunState:
-    """Run (or continue) the evolution of ``cfg`` in directory ``out``."""
+    """Run the evolution of ``cfg`` in directory ``out``, or continue the one there (``resume``;
+    ``cfg`` may then be None). ``on_generation(record, total)`` is called after each generation."""
     out = Path(out)
-    cfg, state = prepare_run_dir(out, cfg, resume)
+    cfg, state = prepare_run_dir(out, cfg, resume, generations)
     if cfg.run.threads:
         numba.set_num_threads(min(cfg.run.threads, numba.config.NUMBA_NUM_THREADS))
     last_save = time.monotonic()

@@ -1,0 +1,1 @@
+"""Speed and fidelity benchmarks of roadevo: ``python -m benchmarks`` runs the whole suite."""

@@ -1,0 +1,120 @@
+"""The benchmark suite: one JSON object and a readable table.
+
+    python -m benchmarks [--quick] [--out results.json] [--skip-opengl] [--skip-postevaluation]
+
+Every number that docs/performance.md quotes comes from this command. Times are
+best-of-N wall clock on the machine it runs on; the JSON records that machine.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import sys
+import time
+
+
+def machine() -> dict:
+    import numba
+    import numpy
+
+    cpu = platform.processor() or ""
+    try:
+        with open("/proc/cpuinfo") as f:
+            cpu = next((line.split(":", 1)[1].strip() for line in f if line.startswith("model name")), cpu)
+    except OSError:
+        pass
+    return {"cpu": cpu, "cores": os.cpu_count(), "numba_threads": numba.config.NUMBA_NUM_THREADS,
+            "python": platform.python_version(), "numpy": numpy.__version__, "numba": numba.__version__}
+
+
+def run_suite(quick: bool, opengl: bool, postevaluation: bool) -> dict:
+    from benchmarks.engine_speed import measure_engine
+    from benchmarks.fidelity import measure_fidelity
+    from benchmarks.sensor_speed import measure_render_speed, measure_sensor_speed
+
+    t0 = time.time()
+    out: dict = {"machine": machine(), "quick": quick}
+    sensor = measure_sensor_speed("standard", repeats=2 if quick else 3)
+    out["sensor_frames_per_s"] = sensor["frames_per_second"]
+    out["sensor_strata"] = sensor["strata"]
+    for preset in ("fast", "precise"):
+        out[f"sensor_frames_per_s_{preset}"] = measure_sensor_speed(preset, repeats=2)["frames_per_second"]
+    out["reference_frames_per_s"] = measure_render_speed(60 if quick else 120, repeats=2 if quick else 3)["frames_per_second"]
+    out.update(measure_engine(quick))
+    fid = measure_fidelity(120 if quick else 500, "standard")
+    out["fidelity_poses_per_scene"] = fid["poses"] // len(fid["by_scene"])
+    out["fidelity_mean_abs"] = fid["mean_abs_error"]
+    out["fidelity_max_abs"] = fid["max_abs_error"]
+    out["fidelity_meets_contract"] = fid["meets_contract"]
+    if opengl:
+        try:
+            from benchmarks.opengl_baseline import measure_opengl
+
+            gl = measure_opengl(200 if quick else 500)
+            out["opengl_frames_per_s"] = gl["opengl_frames_per_s"]
+            out["opengl_ratio"] = out["sensor_frames_per_s"] / gl["opengl_frames_per_s"]
+            out["opengl_mean_abs_pixel_diff"] = gl.get("opengl_mean_abs_pixel_diff")
+            out["opengl_grid_max_abs_diff"] = gl.get("opengl_grid_max_abs_diff")
+        except Exception as e:  # the baseline is optional: report why it is missing
+            out["opengl_frames_per_s"] = None
+            out["opengl_ratio"] = None
+            out["opengl_error"] = str(e)
+    if postevaluation:
+        from benchmarks.postevaluation_speed import measure_postevaluation
+
+        out.update(measure_postevaluation())
+    out["suite_seconds"] = time.time() - t0
+    return out
+
+
+TARGETS = [
+    ("sensor_frames_per_s", ">=", 100_000, "fast sensor frames/s (360 robots, 6 roads)"),
+    ("reference_frames_per_s", ">=", 300, "reference renderer frames/s"),
+    ("engine_robot_steps_per_s", ">=", 150_000, "engine robot-steps/s, full-length trials"),
+    ("generation_seconds_median", "<=", 0.5, "seconds per generation (full-length bound)"),
+    ("opengl_ratio", ">=", 150, "fast sensor / OpenGL pipeline"),
+    ("peak_rss_mib", "<=", 1024, "peak RSS of a run, MiB"),
+    ("fidelity_mean_abs", "<=", 0.001, "fidelity: mean abs error"),
+    ("fidelity_max_abs", "<=", 0.015, "fidelity: max abs error"),
+]
+
+
+def table(res: dict) -> str:
+    lines = [f"{'measure':52s} {'value':>14s} {'target':>12s}  met"]
+    for key, op, target, label in TARGETS:
+        v = res.get(key)
+        if v is None:
+            lines.append(f"{label:52s} {'n/a':>14s} {op + ' ' + str(target):>12s}  -")
+            continue
+        ok = v >= target if op == ">=" else v <= target
+        lines.append(f"{label:52s} {v:14.6g} {op + ' ' + str(target):>12s}  {'yes' if ok else 'NO'}")
+    for key in ("opengl_frames_per_s", "engine_robot_steps_per_s_1_thread", "engine_robot_steps_per_s_as_run_random_population",
+                "generation_seconds_median_random_population", "projected_2000_generations_minutes", "sensor_frames_per_s_fast",
+                "sensor_frames_per_s_precise", "test1_seconds_one_agent", "test2_seconds_one_agent"):
+        if res.get(key) is not None:
+            lines.append(f"{key:52s} {res[key]:14.6g}")
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m benchmarks", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--quick", action="store_true", help="fewer repeats and poses (a smoke run, not for reporting)")
+    ap.add_argument("--out", help="also write the JSON here")
+    ap.add_argument("--skip-opengl", action="store_true", help="do not run the OpenGL baseline")
+    ap.add_argument("--skip-postevaluation", action="store_true", help="do not time Test I / Test II")
+    args = ap.parse_args(argv)
+    res = run_suite(args.quick, not args.skip_opengl, not args.skip_postevaluation)
+    text = json.dumps(res, indent=1)
+    print(text)
+    print(table(res), file=sys.stderr)
+    if args.out:
+        with open(args.out, "w") as f:
+            f.write(text + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
