@@ -95,9 +95,9 @@ def save_topdown(path: str | Path, scene: Scene, road: Road, annotate: bool = Fa
     """Write :func:`draw_topdown` as an image file (format from the extension)."""
     from matplotlib.figure import Figure
 
-    img_extent = topdown_extent_m(road)
+    width_m, height_m = topdown_extent_m(road)
     width_in = 8.0
-    height_in = max(2.5, width_in * img_extent[1] / img_extent[0]) + 0.6
+    height_in = max(2.5, width_in * height_m / width_m) + 0.6  # + room for the title and axis labels
     fig = Figure(figsize=(width_in, height_in), dpi=150, layout="constrained")
     draw_topdown(fig.add_subplot(), scene, road, annotate, pose, title or scene.name)
     fig.savefig(path)

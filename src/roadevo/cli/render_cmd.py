@@ -114,24 +114,28 @@ def choose_road(args) -> Road:
     return random_road(np.random.default_rng(seed), 20, 20.0, "left")
 
 
+IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg")
+
+
 def run(args) -> int:
-    if not (args.out or args.grid_json or args.gallery):
-        raise UsageError("nothing to write: give --out IMG.png, --grid-json FILE or --gallery DIR")
     if args.top_down and not args.out:
         raise UsageError("--top-down draws into --out IMG.png, which is missing")
+    if not (args.out or args.grid_json or args.gallery):
+        raise UsageError("nothing to write: give --out IMG.png, --grid-json FILE or --gallery DIR")
     if args.annotate and not args.top_down:
         raise UsageError("--annotate only applies to --top-down pictures")
+    if args.out and args.out.suffix.lower() not in IMAGE_SUFFIXES:
+        raise UsageError(f"--out {args.out}: the image must be {', '.join(IMAGE_SUFFIXES)}")
     pose = parse_pose(args.pose)
     road = choose_road(args)
     if args.out or args.grid_json:
         scene = choose_scene(args)
+        image = render(scene, road, pose[None])[0] if args.grid_json or not args.top_down else None
         if args.top_down:
             from roadevo.analysis.topdown import save_topdown
 
             _write(args.out, lambda p: save_topdown(p, scene, road, annotate=args.annotate, pose=pose if args.annotate else None))
-        if (args.out and not args.top_down) or args.grid_json:
-            image = render(scene, road, pose[None])[0]
-        if args.out and not args.top_down:
+        elif args.out:
             _write(args.out, lambda p: save_png(image, p))
         if args.grid_json:
             grids = reference_and_fast(scene, road, pose, image)
@@ -168,8 +172,8 @@ def _write(path: Path, write) -> None:
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         write(path)
-    except (OSError, ValueError) as e:  # PIL and Matplotlib raise ValueError for an unknown image extension
-        raise OutputError(f"{path}: cannot write ({getattr(e, 'strerror', None) or e})") from None
+    except OSError as e:
+        raise OutputError(f"{path}: cannot write ({e.strerror or e})") from None
     print(f"wrote {path}")
 
 
@@ -180,12 +184,16 @@ def contrasting_partner(name: str) -> str:
 
 
 def gallery_scenes() -> list[tuple[str, str, Scene]]:
-    """(file stem, title, scene): the three colour scenes, then each texture as road and as ground."""
+    """(file stem, title, scene): the three colour scenes, then every texture as road on its
+    contrasting partner and as ground under it (pairs that come up twice are kept once)."""
     out = [(f"scene{k}", f"colour scene {k}", colour_scene(k)) for k in (1, 2, 3)]
+    pairs = {}
     for name in TEXTURE_NAMES:
         partner = contrasting_partner(name)
-        out.append((f"road-{name}", f"{name} road on {partner}", texture_scene(name, partner)))
-        out.append((f"ground-{name}", f"{partner} road on {name}", texture_scene(partner, name)))
+        pairs.setdefault((name, partner), None)
+        pairs.setdefault((partner, name), None)
+    for road, ground in pairs:
+        out.append((f"{road}-on-{ground}", f"{road} road on {ground}", texture_scene(road, ground)))
     return out
 
 
@@ -210,14 +218,19 @@ def write_gallery(folder: Path, road: Road, pose: np.ndarray) -> list[Path]:
     cols = 3
     rows = math.ceil(len(entries) / cols)
     sheet = Figure(figsize=(3.0 * cols, 2.6 * rows), dpi=110, layout="constrained")
-    for ax, (_, title, _), view in zip(sheet.subplots(rows, cols).ravel(), entries, views):
+    axes = sheet.subplots(rows, cols).ravel()
+    for ax in axes:
+        ax.set_axis_off()
+    for ax, (_, title, _), view in zip(axes, entries, views):
         ax.imshow(view)
         ax.set_title(title, fontsize=8)
-        ax.set_axis_off()
     emit(folder / "camera-sheet.png", sheet.savefig)
     width, height = topdown_extent_m(road)
     sheet = Figure(figsize=(3.2 * cols, rows * (3.2 * height / width + 0.5)), dpi=110, layout="constrained")
-    for ax, (_, title, scene) in zip(sheet.subplots(rows, cols).ravel(), entries):
+    axes = sheet.subplots(rows, cols).ravel()
+    for ax in axes[len(entries) :]:
+        ax.set_axis_off()
+    for ax, (_, title, scene) in zip(axes, entries):
         draw_topdown(ax, scene, road, title=title)
         ax.tick_params(labelsize=6)
         ax.xaxis.label.set_size(7)
