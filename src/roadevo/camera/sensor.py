@@ -38,22 +38,24 @@ class SensorPreset:
     """Strata across a cell's width, per grid row (top to bottom)."""
     depth_ratio: tuple[float, ...] = (1.0, 1.0, 1.0, 1.0, 1.0)
     """Depth of a stratum relative to its width (1: square on the ground), per grid row."""
-    level_bias: float = -1.0
-    """Added to log2(footprint / texel) before rounding to a mip level."""
+    level_bias: tuple[float, ...] = (-1.0, -1.0, -1.0, -0.5, -0.5)
+    """Added to log2(footprint / texel) before rounding to a mip level, per grid row."""
     max_band_rows: int = 40
     """No stratum spans more pixel rows than this."""
 
 
 PRESETS = {
-    "precise": SensorPreset(lateral_splits=(4,) * 5, depth_ratio=(1.0,) * 5, level_bias=-1.0),
-    "standard": SensorPreset(lateral_splits=(2, 2, 3, 3, 3), depth_ratio=(1.0,) * 5, level_bias=-1.0),
-    "fast": SensorPreset(lateral_splits=(2, 2, 2, 2, 3), depth_ratio=(2.0, 2.0, 1.0, 1.0, 1.0), level_bias=-1.0),
+    "precise": SensorPreset(lateral_splits=(2, 3, 3, 4, 4), depth_ratio=(1.0,) * 5, level_bias=(-1.0, -1.0, -1.0, -0.5, -0.5)),
+    "standard": SensorPreset(lateral_splits=(2, 2, 3, 3, 3), depth_ratio=(1.0,) * 5, level_bias=(-1.0, -1.0, -1.0, -0.5, -0.5)),
+    "fast": SensorPreset(lateral_splits=(2, 2, 2, 2, 3), depth_ratio=(2.0, 2.0, 1.0, 1.0, 1.0), level_bias=(-1.0,) * 5),
 }
-"""Named fidelity presets; ``standard`` is the default and meets the fidelity contract
-(``benchmarks/fidelity.py`` measures each). The two top grid rows see far, slowly varying
-ground and need fewer strata across than the near rows. A sharper level than the footprint
-(``level_bias = -1``) measured better than the matching one: blur shifts edge mass more than
-the aliasing of the faint texture grain costs."""
+"""Named fidelity presets (``benchmarks/fidelity.py`` measures each). ``standard``, the
+evolution default, meets the fidelity contract in the three colour scenes; ``precise``
+comes closest in the Test II texture scenes, whose fine grain the strata cannot fully
+average (docs/performance.md has the numbers). The two top grid rows see far, slowly
+varying ground and need fewer strata across than the near rows. A level sharper than the
+footprint (bias -1) measured better than the matching one far away, where road edges
+dominate; near the robot, where texture grain dominates, half a level less sharp is best."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -121,6 +123,7 @@ def sensor_geometry(camera: Camera = Camera(), preset: SensorPreset | None = Non
             sky_start.append(len(sky_idx))
             splits = preset.lateral_splits[gr]
             ratio = preset.depth_ratio[gr]
+            bias = preset.level_bias[gr]
             rows = [r for r in range(r0 + ch - 1, r0 - 1, -1) if not g.is_sky[r, c0 : c0 + cw].all()]  # near to far
             i = 0
             while i < len(rows):
@@ -148,7 +151,7 @@ def sensor_geometry(camera: Camera = Camera(), preset: SensorPreset | None = Non
                     depth = _row_depth_extent(camera, top, bottom)
                     width = (np.max(py) - np.min(py)) * (b - a) / max(b - a - 1, 1)
                     footprint = math.sqrt(max(depth, 1e-9) * max(width, 1e-9))
-                    level = int(np.clip(np.round(math.log2(footprint / texel_m) + preset.level_bias), 0, N_LEVELS - 1))
+                    level = int(np.clip(np.round(math.log2(footprint / texel_m) + bias), 0, N_LEVELS - 1))
                     xs.append(px.mean())
                     ys.append(py.mean())
                     ws.append(count / (ch * cw))

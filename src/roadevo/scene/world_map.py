@@ -83,6 +83,21 @@ def default_level_reach(texel_m: float) -> np.ndarray:
     return 1.0 + 48 * texel_m * 2.0 ** np.arange(N_LEVELS)
 
 
+def _road_texture_at_map_resolution(road: Texture, texel_m: float) -> np.ndarray:
+    """The road texture box-filtered (with premultiplied alpha) down to about the map's texel
+    size, as a mip level would be: one sample per map texel then sees every texel of it."""
+    rgba = road.rgba.astype(np.float64)
+    factor = int(round(texel_m * rgba.shape[1] / road.size_m))
+    if factor < 2 or rgba.shape[0] % factor or rgba.shape[1] % factor:
+        return road.rgba
+    h, w = rgba.shape[0] // factor, rgba.shape[1] // factor
+    alpha = rgba[..., 3].reshape(h, factor, w, factor).mean(axis=(1, 3))
+    premult = (rgba[..., :3] * rgba[..., 3:]).reshape(h, factor, w, factor, 3).mean(axis=(1, 3))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        rgb = np.where(alpha[..., None] > 0, premult / alpha[..., None], rgba[..., :3].reshape(h, factor, w, factor, 3).mean(axis=(1, 3)))
+    return np.ascontiguousarray(np.dstack([rgb, alpha]), dtype=np.float32)
+
+
 def road_map_box(road: Road, texel_m: float, level: int, reach_m: float, block: int = GROUND_MAP_TEXELS):
     """(row0, col0, rows, cols) of level ``level`` of a road map, in that level's texels: a box
     around every tile centre widened by ``reach_m`` and aligned to the ground period (``block``
@@ -99,6 +114,8 @@ def road_map_box(road: Road, texel_m: float, level: int, reach_m: float, block: 
 
 @njit_serial
 def _fill_road_level0(out, row0, col0, texel_m, ground0, road_tex, tile_size, centres, cos_h, sin_h):
+    """Level 0 of a road map: the tiles composited over the ground pyramid's level 0 (an exact
+    box mean), sampled at texel centres from a road texture already filtered to map resolution."""
     rows, cols = out.shape[0], out.shape[1]
     n = ground0.shape[0]
     n_all = centres.shape[0]
@@ -113,10 +130,10 @@ def _fill_road_level0(out, row0, col0, texel_m, ground0, road_tex, tile_size, ce
         xa = (col0 + 0.5) * texel_m
         xb = (col0 + cols - 0.5) * texel_m
         n_row = tile_column_intervals(centres, cos_h, sin_h, tile_size, xa, y, xb, y, float(cols - 1), 0, tiles, lo, hi)
-        gi = (row0 + i) % n
+        gi = (row0 + i) & (n - 1)
         for j in range(cols):
-            gj = (col0 + j) % n
-            n_c = candidates_at(j, tiles, lo, hi, n_row, cand)
+            gj = (col0 + j) & (n - 1)
+            n_c = candidates_at(j, tiles, lo, hi, n_row, cand) if n_row else 0
             if n_c == 0:
                 for k in range(3):
                     out[i, j, k] = ground0[gi, gj, k]
@@ -187,7 +204,7 @@ def build_world_maps(worlds: list[tuple[Scene, Road]], level_reach_m: np.ndarray
             pyramids.append(ground_pyramid(scene.ground))
         if id(scene.road) not in road_ids:
             road_ids[id(scene.road)] = len(road_texes)
-            road_texes.append(scene.road.rgba)
+            road_texes.append(_road_texture_at_map_resolution(scene.road, scene.ground.size_m / GROUND_MAP_TEXELS))
         road_tex_index[e] = road_ids[id(scene.road)]
     size = 0
     pyramid_tables = []
