@@ -1,0 +1,317 @@
+"""Figures of evolutionary runs, as PNG: fitness curves, the colour strategy, Test I trajectories.
+
+* :func:`fitness_curves_figure`: best and mean ± std fitness per generation, runs overlaid.
+* :func:`colour_weights_figure`: α, β, γ over one trial in each colour scene for one agent:
+  the dynamic colour strategy made visible (a good agent turns the noise channel down in
+  each scene, and which channels it keeps differs between scenes).
+* :func:`trajectories_figure`: one agent's paths over the 15 road shapes of post-evaluation
+  Test I (each shape in the 3 colour scenes from the 5 start headings), on one sheet.
+
+The "best agent" of a set of runs is the fittest individual of the fittest generation of the
+run with the highest best fitness (:func:`best_agent`); ``roadevo plot --each-run`` draws the
+agent figures for every run's own best agent.
+
+Figures are drawn on a bare ``Figure`` with the Agg canvas (no pyplot state, no display).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from dataclasses import replace as dc_replace
+from pathlib import Path
+
+import numpy as np
+
+from roadevo.errors import OutputError, RunDirError
+from roadevo.evaluation.agents import Agent, load_agent, run_config, run_label
+from roadevo.evolution.engine import TRACE_COLUMNS, Environment, TrialEngine
+from roadevo.scene.road import Road, bend_road, random_road, straight_road
+from roadevo.scene.scenes import CHANNELS, colour_scene
+
+COL = {name: i for i, name in enumerate(TRACE_COLUMNS)}
+CHANNEL_COLOURS = ("#e53935", "#43a047", "#1e88e5")
+SCENE_COLOURS = {1: "#d81b60", 2: "#1e88e5", 3: "#fb8c00"}
+PLOT_KINDS = ("fitness", "colour", "trajectories")
+
+# Test I, used when roadevo.evaluation.postevaluation is not importable (same definition as the paper's)
+_TILES = 28
+_BOUNDS = (20.0, 30.0, 40.0, 50.0)
+_ANGLES = (20.0, 30.0, 40.0)
+_HEADINGS = (-45.0, -22.5, 0.0, 22.5, 45.0)
+_MAX_STEPS = 1000
+_SUITE_SEED = 2013
+
+
+def _save(fig, path: str | Path, dpi: int = 120) -> Path:
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    FigureCanvasAgg(fig)
+    path = Path(path)
+    try:
+        fig.savefig(path, dpi=dpi)
+    except OSError as e:
+        raise OutputError(f"{path}: cannot write the figure ({e.strerror})") from None
+    return path
+
+
+# --- fitness curves ---------------------------------------------------------------------------
+
+
+def fitness_curves_figure(run_dirs: list[str | Path], path: str | Path) -> Path:
+    """Best (solid) and mean (dashed) fitness per generation with a ± std band, one colour per run."""
+    from matplotlib.figure import Figure
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    from roadevo.evolution.run import read_generations
+
+    fig = Figure(figsize=(9.0, 5.0), layout="constrained")
+    ax = fig.subplots()
+    handles = []
+    for k, d in enumerate(run_dirs):
+        rows = read_generations(d)
+        if not rows:
+            raise RunDirError(f"{d}/generations.csv: no generation recorded yet")
+        g = np.array([r["generation"] for r in rows])
+        best = np.array([r["best_fitness"] for r in rows])
+        mean = np.array([r["mean_fitness"] for r in rows])
+        std = np.array([r["std_fitness"] for r in rows])
+        colour = f"C{k % 10}"
+        ax.fill_between(g, mean - std, mean + std, color=colour, alpha=0.15, lw=0)
+        ax.plot(g, mean, color=colour, lw=1.0, ls="--")
+        ax.plot(g, best, color=colour, lw=1.4)
+        handles.append(Line2D([], [], color=colour, lw=2, label=f"{run_label(Path(d))} (best {np.nanmax(best):.0f})"))
+    styles = [Line2D([], [], color="black", lw=1.4, label="best"), Line2D([], [], color="black", lw=1.0, ls="--", label="mean"),
+              Patch(fc="black", alpha=0.15, label="mean ± std")]
+    first = ax.legend(handles=handles, loc="upper left", fontsize="small", title="run", ncol=1 + len(handles) // 8)
+    ax.add_artist(first)
+    ax.legend(handles=styles, loc="lower right", fontsize="small")
+    ax.set_xlabel("generation")
+    ax.set_ylabel("fitness F (equation 4: mean over the generation's trials)")
+    ax.set_title("Fitness per generation: best individual, population mean ± std")
+    ax.grid(alpha=0.3)
+    return _save(fig, path)
+
+
+# --- agents ----------------------------------------------------------------------------------
+
+
+def best_agent(run_dirs: list[str | Path]) -> Agent:
+    """The fittest generation's best individual of the run with the highest best fitness."""
+    from roadevo.evolution.run import read_generations
+
+    best, best_fit = None, -math.inf
+    for d in run_dirs:
+        rows = read_generations(d)
+        fit = np.array([r["best_fitness"] for r in rows])
+        if fit.size and np.isfinite(fit).any() and np.nanmax(fit) > best_fit:
+            best, best_fit = Path(d), float(np.nanmax(fit))
+    if best is None:
+        raise RunDirError(f"no generation with a finite best fitness in {', '.join(str(d) for d in run_dirs)}")
+    return load_agent(best)
+
+
+def colour_weights_figure(agent: Agent, path: str | Path, road_seed: int = 0, heading_deg: float = 0.0, steps: int = 180,
+                          noise_seed: int = 0, scenes: tuple[int, ...] = (1, 2, 3)) -> Path:
+    """α, β, γ over the trial ``roadevo replay AGENT --scene S --road-seed R --heading H`` runs, for
+    each scene, and their means per scene: which channels the agent looks at where."""
+    from matplotlib.figure import Figure
+
+    from roadevo.evaluation.replay import make_road, make_scene, replay
+    from roadevo.evolution.run import trial_settings
+
+    cfg = run_config(agent)
+    settings = trial_settings(cfg)
+    road = make_road(None, road_seed, cfg.environments.tiles, cfg.environments.bound_deg)
+    fig = Figure(figsize=(4.2 * len(scenes) + 3.2, 3.8), layout="constrained")
+    axes = fig.subplots(1, len(scenes) + 1, gridspec_kw={"width_ratios": [4.2] * len(scenes) + [3.2]})
+    means = []
+    for ax, s in zip(axes, scenes):
+        scene = make_scene(s, None, None, cfg.environments.texture_seed)
+        summary, trace = replay(agent.genome, scene, road, heading_deg, steps, noise_seed, settings)
+        t = trace[:, COL["t"]]
+        weights = trace[:, COL["alpha"] : COL["alpha"] + 3]
+        means.append(np.nanmean(weights, axis=0))
+        for ch, name in enumerate(("α", "β", "γ")):
+            ax.plot(np.arange(len(t)), weights[:, ch], color=CHANNEL_COLOURS[ch], lw=1.5, label=f"{name} ({CHANNELS[ch]})")
+        noise = scene.noise_channel
+        if summary["left_road"]:
+            ax.axvline(summary["steps"] - 1, color="black", ls="--", lw=0.8)
+            ax.text(summary["steps"] - 1, 0.97, " left the road", fontsize=7, va="top", ha="right" if summary["steps"] > 0.6 * steps else "left")
+        outcome = "left the road" if summary["left_road"] else "stayed on"
+        ax.set_title(f"{scene.name}: noise in {CHANNELS[noise]}\n{outcome} after {summary['steps']} steps, "
+                     f"tile {summary['tiles_reached']}/{road.n_tiles - 1}", fontsize=9)
+        ax.set_xlim(0, steps)
+        ax.set_ylim(0, 1)
+        ax.set_xlabel("step (0.2 s)")
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("colour weight")
+    axes[0].legend(fontsize=7, loc="center right")
+    ax = axes[-1]
+    means = np.array(means)
+    x = np.arange(len(scenes))
+    for ch in range(3):
+        ax.bar(x + (ch - 1) * 0.27, means[:, ch], width=0.27, color=CHANNEL_COLOURS[ch], label="αβγ"[ch])
+    for i, s in enumerate(scenes):  # mark the noise channel's bar
+        noise = colour_scene(s, cfg.environments.texture_seed).noise_channel
+        ax.text(i + (noise - 1) * 0.27, means[i, noise] + 0.02, "N", ha="center", fontsize=8, weight="bold")
+    ax.set_xticks(x, [f"scene {s}" for s in scenes])
+    ax.set_ylim(0, 1)
+    ax.set_title("mean weight over the trial\n(N: the scene's noise channel)", fontsize=9)
+    ax.legend(fontsize=7)
+    fig.suptitle(f"Colour weights of agent {agent.label} (road seed {road_seed}, heading {heading_deg:+g}°, "
+                 f"noise seed {noise_seed}, {settings.perception} perception)", fontsize=10)
+    return _save(fig, path)
+
+
+# --- Test I trajectories -----------------------------------------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class Shape:
+    """One Test I road shape and its trials (3 scenes × 5 headings)."""
+
+    name: str
+    road: Road
+    environments: list[tuple[int, float, int]]
+    """(scene, start heading in degrees, noise seed) per trial."""
+
+
+def test1_shapes() -> tuple[list[Shape], int]:
+    """The 15 road shapes of Test I with their trials, and the steps per trial. Uses the
+    post-evaluation suite (same roads and noise seeds as ``roadevo test1``) when available."""
+    try:
+        from roadevo.evaluation import postevaluation as pe
+
+        trials = pe.test1_suite()
+        max_steps = pe.POSTEVAL_MAX_STEPS
+        shapes: dict[int, Shape] = {}
+        for tr in trials:
+            key = id(tr.road)
+            if key not in shapes:
+                side = tr.first[:1].upper()
+                name = {"random": f"random ±{tr.bound_or_angle:g}° {side}", "bend": f"bend {tr.bound_or_angle:g}° {side}"}.get(tr.road_kind, "straight")
+                shapes[key] = Shape(name, tr.road, [])
+            shapes[key].environments.append((tr.scene, tr.heading_deg, tr.noise_seed))
+        return list(shapes.values()), max_steps
+    except ImportError:  # pragma: no cover - the suite module is part of the package
+        rng = np.random.default_rng(np.random.SeedSequence([_SUITE_SEED, 1, 0x7E57]))
+        noise = np.random.default_rng(np.random.SeedSequence([_SUITE_SEED, 3, 0x7E57]))
+        roads = [(f"random ±{b:g}° {s[0].upper()}", random_road(rng, _TILES, b, s)) for b in _BOUNDS for s in ("left", "right")]
+        roads += [(f"bend {a:g}° {s[0].upper()}", bend_road(a, _TILES, s)) for a in _ANGLES for s in ("left", "right")]
+        roads.append(("straight", straight_road(_TILES)))
+        return [Shape(n, r, [(s, h, int(noise.integers(0, 2**63 - 1))) for s in (1, 2, 3) for h in _HEADINGS]) for n, r in roads], _MAX_STEPS
+
+
+def test1_traces(agent: Agent, progress: bool = False) -> tuple[list[Shape], list[list[np.ndarray]], list[dict]]:
+    """Run the agent on every Test I trial with traces (one trial engine per road shape):
+    (shapes, traces per shape and trial, outcome dicts per shape and trial)."""
+    from tqdm import tqdm
+
+    from roadevo.evolution.run import trial_settings
+
+    cfg = run_config(agent)
+    shapes, max_steps = test1_shapes()
+    try:
+        from roadevo.evaluation.postevaluation import postevaluation_settings
+
+        settings = postevaluation_settings(cfg)
+    except ImportError:  # pragma: no cover
+        settings = dc_replace(trial_settings(cfg), max_steps=max_steps, stop_at_penultimate=True)
+    traces, outcomes = [], []
+    for shape in tqdm(shapes, desc="Test I trajectories", unit="road", disable=not progress, leave=False):
+        envs = [Environment(colour_scene(s, cfg.environments.texture_seed), shape.road,
+                            float(shape.road.headings[0] + math.radians(h)), seed) for s, h, seed in shape.environments]
+        engine = TrialEngine(envs, settings, cfg.camera)
+        res = engine.run(agent.genome[None, :], trace=True)
+        n = res.steps[0]
+        traces.append([res.trace[0, e, : n[e]] for e in range(len(envs))])
+        outcomes.append([{"steps": int(n[e]), "left_road": bool(res.left_road[0, e]),
+                          "success": bool(res.tiles_reached[0, e] >= shape.road.n_tiles - 2),
+                          "tiles_reached": int(res.tiles_reached[0, e])} for e in range(len(envs))])
+        del engine, res
+    return shapes, traces, outcomes
+
+
+def _tile_polygon(road: Road, k: int) -> np.ndarray:
+    half = 0.5 * road.tile_size
+    c, s = math.cos(road.headings[k]), math.sin(road.headings[k])
+    local = np.array([[-half, -half], [half, -half], [half, half], [-half, half]])
+    return road.centres[k] + local @ np.array([[c, s], [-s, c]])
+
+
+def trajectories_figure(agent: Agent, path: str | Path, progress: bool = False) -> Path:
+    """The agent's paths over the 15 Test I road shapes, one panel each: colour = scene,
+    ● = reached the penultimate tile (success), × = left the road."""
+    from matplotlib.figure import Figure
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Circle, Polygon
+
+    shapes, traces, outcomes = test1_traces(agent, progress)
+    cols = 5
+    rows = math.ceil(len(shapes) / cols)
+    fig = Figure(figsize=(4.0 * cols, 3.6 * rows + 0.6), layout="constrained")
+    axes = fig.subplots(rows, cols, squeeze=False).ravel()
+    total = 0
+    for ax, shape, tr_list, outs in zip(axes, shapes, traces, outcomes):
+        road = shape.road
+        for k in range(road.n_tiles):
+            ax.add_patch(Polygon(_tile_polygon(road, k), closed=True, fc="#d9d2c5", ec="#b8ad99", lw=0.4, zorder=1))
+        for k, colour in ((0, "#00c853"), (road.n_tiles - 2, "#ff1744")):
+            ax.add_patch(Polygon(_tile_polygon(road, k), closed=True, fill=False, ec=colour, lw=1.2, zorder=2))
+        ax.add_patch(Circle(road.centres[0], 0.1, color="black", zorder=5))
+        for (scene, heading, _), tr, out in zip(shape.environments, tr_list, outs):
+            colour = SCENE_COLOURS.get(scene, "black")
+            xy = np.vstack([road.centres[:1], tr[:, 1:3]])
+            xy = xy[np.all(np.isfinite(xy), axis=1)]
+            ax.plot(xy[:, 0], xy[:, 1], color=colour, lw=0.9, alpha=0.8, zorder=3)
+            if out["success"]:
+                ax.plot(*xy[-1], "o", color=colour, ms=4, zorder=4)
+            elif out["left_road"]:
+                ax.plot(*xy[-1], "x", color=colour, ms=6, mew=1.5, zorder=4)
+        wins = sum(o["success"] for o in outs)
+        total += wins
+        ax.set_title(f"{shape.name}: {wins}/{len(outs)} succeed", fontsize=9)
+        ax.margins(0.03)
+        ax.set_aspect("equal", adjustable="datalim")  # limits from the tiles and paths, widened to the panel's shape
+        ax.tick_params(labelsize=7)
+        ax.grid(alpha=0.2)
+    for ax in axes[len(shapes) :]:
+        ax.set_axis_off()
+    n_trials = sum(len(o) for o in outcomes)
+    handles = [Line2D([], [], color=SCENE_COLOURS[s], lw=1.5, label=f"scene {s}") for s in (1, 2, 3)]
+    handles += [Line2D([], [], color="black", marker="o", ls="none", ms=4, label="reached the penultimate tile"),
+                Line2D([], [], color="black", marker="x", ls="none", ms=6, mew=1.5, label="left the road"),
+                Line2D([], [], color="#00c853", lw=1.2, label="start tile"), Line2D([], [], color="#ff1744", lw=1.2, label="penultimate tile")]
+    fig.legend(handles=handles, loc="outside lower center", ncol=len(handles), fontsize=8, frameon=False)
+    fig.suptitle(f"Test I trajectories of agent {agent.label}: {total}/{n_trials} trials succeed "
+                 f"(3 colour scenes × start headings {', '.join(f'{h:g}°' for h in _HEADINGS)} per road)", fontsize=11)
+    return _save(fig, path, dpi=100)
+
+
+# --- all of them -------------------------------------------------------------------------------
+
+
+def make_plots(run_dirs: list[str | Path], out: str | Path = "plots", kinds: tuple[str, ...] = PLOT_KINDS,
+               each_run: bool = False, road_seed: int = 0, heading_deg: float = 0.0, steps: int = 180,
+               noise_seed: int = 0, progress: bool = False) -> list[Path]:
+    """Write the chosen figures into ``out``: fitness-curves.png; colour-weights.png and
+    test1-trajectories.png for the best agent (with ``each_run``: colour-weights-LABEL.png and
+    test1-trajectories-LABEL.png for each run's best agent). Returns the paths written."""
+    out = Path(out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise OutputError(f"{out}: cannot create the output directory ({e.strerror})") from None
+    written = []
+    if "fitness" in kinds:
+        written.append(fitness_curves_figure(run_dirs, out / "fitness-curves.png"))
+    if "colour" in kinds or "trajectories" in kinds:
+        agents = [(f"-{load_agent(d).label}", load_agent(d)) for d in run_dirs] if each_run else [("", best_agent(run_dirs))]
+        for suffix, agent in agents:
+            if "colour" in kinds:
+                written.append(colour_weights_figure(agent, out / f"colour-weights{suffix}.png", road_seed, heading_deg, steps, noise_seed))
+            if "trajectories" in kinds:
+                written.append(trajectories_figure(agent, out / f"test1-trajectories{suffix}.png", progress))
+    return written

@@ -1,0 +1,95 @@
+"""`roadevo plot`: the figures are written, non-empty, and drawn from the right agent and trials."""
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from roadevo.analysis import plots
+from roadevo.cli.main import main
+from roadevo.config import config_from_dict
+from roadevo.evaluation.agents import load_agent
+from roadevo.evolution.run import evolve, read_generations
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    d = tmp_path_factory.mktemp("runs")
+    out = []
+    for seed in (5, 6):
+        run = d / f"seed-{seed}"
+        evolve(config_from_dict({"seed": seed, "generations": 3, "ga": {"population": 6, "elites": 1, "parents": 3},
+                                 "trial": {"max_steps": 30}}), run)
+        out.append(run)
+    return out
+
+
+def assert_picture(path, min_size=(300, 200)):
+    assert path.exists() and path.stat().st_size > 5000
+    with Image.open(path) as im:
+        assert im.size[0] >= min_size[0] and im.size[1] >= min_size[1]
+        pixels = np.asarray(im.convert("L"), dtype=float)
+    assert pixels.std() > 5  # something is drawn on the white
+
+
+def test_plot_command_writes_fitness_and_colour_figures(runs, tmp_path, capsys):
+    out = tmp_path / "plots"
+    rc = main(["plot", *map(str, runs), "--out", str(out), "--what", "fitness,colour"])
+    assert rc == 0
+    printed = capsys.readouterr().out
+    for name in ("fitness-curves.png", "colour-weights.png"):
+        assert_picture(out / name)
+        assert name in printed
+    assert not (out / "test1-trajectories.png").exists()
+
+
+def test_each_run_and_bad_options(runs, tmp_path, capsys):
+    rc = main(["plot", *map(str, runs), "--out", str(tmp_path), "--what", "colour", "--each-run", "--steps", "20", "--quiet"])
+    assert rc == 0
+    for run in runs:
+        assert_picture(tmp_path / f"colour-weights-{load_agent(run).label}.png")
+    assert main(["plot", str(runs[0]), "--what", "fitness,histogram"]) == 2
+    assert main(["plot", str(tmp_path / "nope"), "--what", "fitness"]) == 2
+    assert "error" in capsys.readouterr().err
+
+
+def test_best_agent_is_the_fittest_generation_of_the_fittest_run(runs):
+    best = {r: max(row["best_fitness"] for row in read_generations(r)) for r in runs}
+    top = max(runs, key=best.get)
+    agent = plots.best_agent(runs)
+    assert agent.run_dir == top
+    assert agent.label == load_agent(top).label
+
+
+def test_test1_shapes_are_the_15_road_shapes():
+    shapes, _ = plots.test1_shapes()
+    assert len(shapes) == 15
+    assert all(len(s.environments) == 15 for s in shapes)  # 3 scenes x 5 headings
+    assert all(s.road.n_tiles == 28 for s in shapes)
+    assert [s.name for s in shapes][-1] == "straight"
+
+
+def test_trajectory_sheet_is_written(runs, tmp_path, monkeypatch):
+    # a few shapes and trials keep the test light: the full sheet builds 225 world maps (see the slow test)
+    shapes, steps = plots.test1_shapes()
+    few = [plots.Shape(s.name, s.road, s.environments[:: 7]) for s in shapes[::5]]
+    monkeypatch.setattr(plots, "test1_shapes", lambda: (few, steps))
+    path = plots.trajectories_figure(load_agent(runs[0]), tmp_path / "traj.png")
+    assert_picture(path, (1500, 300))
+
+
+@pytest.mark.slow
+def test_full_trajectory_sheet_through_the_command(runs, tmp_path):
+    assert main(["plot", str(runs[1]), "--out", str(tmp_path), "--what", "trajectories", "--quiet"]) == 0
+    assert_picture(tmp_path / "test1-trajectories.png", (1500, 1000))
+
+
+def test_test1_shapes_match_the_postevaluation_suite():
+    pe = pytest.importorskip("roadevo.evaluation.postevaluation")
+    shapes, max_steps = plots.test1_shapes()
+    trials = pe.test1_suite()
+    assert max_steps == pe.POSTEVAL_MAX_STEPS
+    flat = [(s.road, env) for s in shapes for env in s.environments]
+    assert len(flat) == len(trials)
+    for (road, (scene, heading, seed)), t in zip(flat, trials):
+        np.testing.assert_array_equal(road.centres, t.road.centres)
+        assert (scene, heading, seed) == (t.scene, t.heading_deg, t.noise_seed)
