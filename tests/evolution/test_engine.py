@@ -106,3 +106,15 @@ def test_nonfinite_network_ends_the_trial_as_the_worst(six_environments):
     res = engine.run(np.concatenate([g[None], bad]))
     assert res.nonfinite[1, 0] and res.steps[1, 0] == 1
     assert res.fitness[1, 0] < -720 < res.fitness[0, 0]
+
+
+def test_environments_sharing_a_world_share_its_map_with_identical_results():
+    from roadevo.scene.road import random_road
+
+    road = random_road(np.random.default_rng(3), 20, 20.0, "left")
+    envs = [Environment(colour_scene(2), road, h, 9) for h in (0.0, 0.3, -0.3)]
+    genomes = _genomes(3, 4)
+    shared = TrialEngine(envs)
+    assert shared.sensor.maps.n_worlds == 1
+    separate = np.stack([TrialEngine([e]).run(genomes).fitness[:, 0] for e in envs], axis=1)
+    assert np.array_equal(shared.run(genomes).fitness, separate)

@@ -57,7 +57,7 @@ def run(args) -> int:
     agent = load_agent(args.agent, args.generation)
     cfg = run_config(agent)
     scene, road = environment_from_args(args, cfg)
-    summary, trace = replay(agent.genome, scene, road, args.heading, args.steps, args.noise_seed, trial_settings(cfg))
+    summary, trace = replay(agent.genome, scene, road, args.heading, args.steps, args.noise_seed, trial_settings(cfg), cfg.camera)
     summary = {"agent": agent.label, "scene": scene.name, **summary}
     if args.trace:
         write_trace(args.trace, trace)

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from roadevo.camera.camera import Camera
 from roadevo.evolution.engine import TRACE_COLUMNS, Environment, TrialEngine, TrialSettings
 from roadevo.scene.road import Road, load_road, random_road
 from roadevo.scene.scenes import Scene, colour_scene, texture_scene
@@ -31,10 +32,10 @@ def make_road(road_file: str | Path | None = None, road_seed: int | None = None,
 
 
 def replay(genome: np.ndarray, scene: Scene, road: Road, heading_deg: float = 0.0, steps: int = 180,
-           noise_seed: int = 0, settings: TrialSettings = TrialSettings()):
+           noise_seed: int = 0, settings: TrialSettings = TrialSettings(), camera: Camera = Camera()):
     """Run one trial with a trace. Returns (summary dict, trace array (steps_taken, len(TRACE_COLUMNS)))."""
     env = Environment(scene, road, road.headings[0] + math.radians(heading_deg), noise_seed)
-    engine = TrialEngine([env], dc_replace(settings, max_steps=steps))
+    engine = TrialEngine([env], dc_replace(settings, max_steps=steps), camera)
     res = engine.run(np.asarray(genome)[None, :], trace=True)
     n = int(res.steps[0, 0])
     trace = res.trace[0, 0, :n]
@@ -62,8 +63,12 @@ def write_trace(path: str | Path, trace: np.ndarray) -> None:
     with open(path, "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(TRACE_COLUMNS)
-        for row in trace:
-            w.writerow([int(row[0])] + [repr(float(v)) for v in row[1:9]] + [int(row[9]), int(row[10])] + [repr(float(v)) for v in row[11:]])
+        for row in trace:  # the step where a network went non-finite has NaN columns: written as 'nan'
+            w.writerow([_int_or_nan(row[0])] + [repr(float(v)) for v in row[1:9]] + [_int_or_nan(row[9]), _int_or_nan(row[10])] + [repr(float(v)) for v in row[11:]])
+
+
+def _int_or_nan(v: float):
+    return int(v) if math.isfinite(v) else "nan"
 
 
 def read_trace(path: str | Path) -> np.ndarray:

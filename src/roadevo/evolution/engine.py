@@ -129,10 +129,10 @@ def _outputs(p, f_hid, f_out):
 
 
 @njit_serial
-def run_trial(p, e, x, y, heading, noise_seed, noise_channel, centres, d_ref, max_steps, s_max, track, step_s,
+def run_trial(p, world, x, y, heading, noise_seed, noise_channel, centres, d_ref, max_steps, s_max, track, step_s,
               radius, h_reward, t_norm, eta, lam, stop_at_penultimate, perception,
               texels, road_table, ground_table, texel_m, kx, ky, kw, kcell, level_start, sky_tab, result, trace):
-    """One robot, one environment. ``p``: decoded parameters (243,) in genome layout.
+    """One robot, one environment whose map is ``world``. ``p``: decoded parameters (243,) in genome layout.
     Writes ``result`` = (fitness, steps, left_road, tiles_reached, last_tile, distance_ratio,
     wheel_sum, nonfinite, x, y, heading) and, if ``trace`` has rows, one row per step."""
     record = trace.shape[0] > 0
@@ -158,7 +158,7 @@ def run_trial(p, e, x, y, heading, noise_seed, noise_channel, centres, d_ref, ma
     tile = 0
     reached = 0
     for t in range(max_steps):
-        sense_one(texels, road_table, ground_table, e, x, y, heading, kx, ky, kw, kcell, level_start, texel_m, sky_tab, raw)
+        sense_one(texels, road_table, ground_table, world, x, y, heading, kx, ky, kw, kcell, level_start, texel_m, sky_tab, raw)
         if noise_channel >= 0:
             base = np.uint64(t) * np.uint64(N_INPUTS)
             for c in range(N_INPUTS):
@@ -231,16 +231,17 @@ def run_trial(p, e, x, y, heading, noise_seed, noise_channel, centres, d_ref, ma
 @njit_parallel
 def _run_trials(params, genome_of, env_of, starts, noise_seeds, noise_channels, centres_all, tile_start, d_ref,
                 max_steps, s_max, track, step_s, radius, h_reward, t_norm, eta, lam, stop_at_penultimate, perception,
-                texels, road_table, ground_table, texel_m, kx, ky, kw, kcell, level_start, sky_tabs, sky_of_env, results, traces):
+                texels, road_table, ground_table, texel_m, kx, ky, kw, kcell, level_start, sky_tabs, sky_of_world, world_of_env, results, traces):
     n = genome_of.shape[0]
     record = traces.shape[0] > 0
     for i in numba.prange(n):
         e = env_of[i]
         trace = traces[i] if record else traces[0:0, 0]
-        run_trial(params[genome_of[i]], e, starts[e, 0], starts[e, 1], starts[e, 2], noise_seeds[e], noise_channels[e],
+        w = world_of_env[e]
+        run_trial(params[genome_of[i]], w, starts[e, 0], starts[e, 1], starts[e, 2], noise_seeds[e], noise_channels[e],
                   centres_all[tile_start[e] : tile_start[e + 1]], d_ref[e], max_steps, s_max, track, step_s, radius,
                   h_reward, t_norm, eta, lam, stop_at_penultimate, perception,
-                  texels, road_table, ground_table, texel_m[e], kx, ky, kw, kcell, level_start, sky_tabs[sky_of_env[e]],
+                  texels, road_table, ground_table, texel_m[w], kx, ky, kw, kcell, level_start, sky_tabs[sky_of_world[w]],
                   results[i], trace)
 
 
@@ -256,8 +257,16 @@ class TrialEngine:
             raise ValueError(f"unknown sensor preset {settings.sensor_preset!r}: expected one of {', '.join(PRESETS)}")
         self.environments = list(environments)
         self.settings = settings
-        worlds = [(env.scene, env.road) for env in self.environments]
-        self.sensor = FastSensor(build_sensor_maps(worlds, camera, settings.sensor_preset), [env.scene.sky for env in self.environments], camera, settings.sensor_preset)
+        # environments that share a scene and a road (e.g. several start headings) share one world map
+        world_index: dict[tuple[int, int], int] = {}
+        worlds = []
+        for env in self.environments:
+            key = (id(env.scene), id(env.road))
+            if key not in world_index:
+                world_index[key] = len(worlds)
+                worlds.append((env.scene, env.road))
+        self._world_of_env = np.array([world_index[(id(env.scene), id(env.road))] for env in self.environments], np.int64)
+        self.sensor = FastSensor(build_sensor_maps(worlds, camera, settings.sensor_preset), [scene.sky for scene, _ in worlds], camera, settings.sensor_preset)
         roads = [env.road for env in self.environments]
         self._centres = np.concatenate([r.centres for r in roads])
         self._tile_start = np.concatenate([[0], np.cumsum([r.n_tiles for r in roads])]).astype(np.int64)
@@ -302,7 +311,7 @@ class TrialEngine:
                 f.distance_reward, float(f.normaliser_steps), f.first_tile_factor, f.stayed_on_road_factor, s.stop_at_penultimate,
                 PERCEPTION_MODES[s.perception],
                 m.texels, m.road_table, m.ground_table, m.texel_m, g.kernel_x, g.kernel_y, g.kernel_weight, g.kernel_cell, g.level_start,
-                self.sensor.sky_tables, self.sensor.sky_of_world, results, traces,
+                self.sensor.sky_tables, self.sensor.sky_of_world, self._world_of_env, results, traces,
             )
         return dict(
             fitness=results[:, 0], steps=results[:, 1].astype(np.int64), left_road=results[:, 2] > 0,
