@@ -19,6 +19,11 @@ SUBCOMMAND_MODULES = [
     "roadevo.cli.render_cmd",
     "roadevo.cli.evolve_cmd",
     "roadevo.cli.replay_cmd",
+    "roadevo.cli.video_cmd",
+    "roadevo.cli.plot_cmd",
+    "roadevo.cli.test1_cmd",
+    "roadevo.cli.test2_cmd",
+    "roadevo.cli.report_cmd",
 ]
 
 

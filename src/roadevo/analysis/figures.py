@@ -1,0 +1,112 @@
+"""Figures of the post-evaluation (Figures 4 and 6) and of the runs (fitness curves), as PNG.
+
+The inputs are the dicts of :mod:`roadevo.analysis.tables`, which are also written as CSV
+beside each figure. Figures are drawn on a bare ``Figure`` with the Agg canvas: no pyplot
+state, no display needed, safe to call from any process.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.colors import to_rgb
+from matplotlib.figure import Figure
+
+from roadevo.analysis.tables import FIGURE4_FACTORS
+from roadevo.errors import OutputError
+
+FACTOR_TITLES = {"scene": "colour scene", "road": "road shape", "heading": "start heading"}
+
+
+def _colour(k: int):
+    return to_rgb(f"C{k % 10}")
+
+
+def _lighter(rgb, amount: float = 0.55):
+    return tuple(c + (1.0 - c) * amount for c in rgb)
+
+
+def _save(fig: Figure, path: str | Path) -> None:
+    FigureCanvasAgg(fig)
+    try:
+        fig.savefig(path, dpi=120)
+    except OSError as e:
+        raise OutputError(f"{path}: cannot write the figure ({e.strerror})") from None
+
+
+def figure4(data: list[dict], path: str | Path) -> None:
+    """Success % of each agent by colour scene, road shape and start heading (the paper's Fig. 4):
+    one panel per factor, one bar per agent in each category."""
+    agents = list(dict.fromkeys(d["agent"] for d in data))
+    per_factor = {f: [d for d in data if d["factor"] == f] for f in FIGURE4_FACTORS}
+    categories = {f: list(dict.fromkeys(d["category"] for d in per_factor[f])) for f in FIGURE4_FACTORS}
+    widths = [max(len(categories[f]), 1) for f in FIGURE4_FACTORS]
+    fig = Figure(figsize=(4.0 + 0.55 * sum(widths) * max(1, len(agents)) ** 0.5, 4.2))
+    axes = fig.subplots(1, len(FIGURE4_FACTORS), sharey=True, gridspec_kw={"width_ratios": widths})
+    bar = 0.8 / max(len(agents), 1)
+    for ax, factor in zip(axes, FIGURE4_FACTORS):
+        x = np.arange(len(categories[factor]))
+        for k, agent in enumerate(agents):
+            value = {d["category"]: d["success_pct"] for d in per_factor[factor] if d["agent"] == agent}
+            ax.bar(x - 0.4 + bar * (k + 0.5), [value.get(c, np.nan) for c in categories[factor]], bar,
+                   color=_colour(k), label=f"agent {agent}")
+        ax.set_xticks(x, categories[factor], rotation=45, ha="right")
+        ax.set_title(FACTOR_TITLES[factor])
+        ax.set_ylim(0, 100)
+        ax.grid(axis="y", alpha=0.3)
+    axes[0].set_ylabel("success %")
+    axes[-1].legend(loc="lower right", fontsize="small")
+    fig.suptitle("Test I: success of the best agent of each run")
+    fig.tight_layout()
+    _save(fig, path)
+
+
+def figure6(data: list[dict], path: str | Path) -> None:
+    """One stacked bar per texture pair and agent (the paper's Fig. 6): the dark part is the first
+    texture as road on the second as ground, the light part the reverse; the whole bar is the
+    mean success over both orderings. Bars are labelled AGENT/A/B and grouped by pair."""
+    agents = list(dict.fromkeys(d["agent"] for d in data))
+    pairs = list(dict.fromkeys((d["texture_a"], d["texture_b"]) for d in data))
+    n = len(agents)
+    x, labels, in_legend = [], [], set()
+    fig = Figure(figsize=(max(8.0, 0.32 * len(data) + 2.0), 5.0))
+    ax = fig.subplots()
+    for p, pair in enumerate(pairs):
+        for k, agent in enumerate(agents):
+            d = next((d for d in data if d["agent"] == agent and (d["texture_a"], d["texture_b"]) == pair), None)
+            if d is None:
+                continue
+            pos = p * (n + 1) + k  # one empty slot between pairs
+            new = agent not in in_legend  # each agent's two colours once in the legend
+            in_legend.add(agent)
+            ax.bar(pos, d["dark_portion"], 0.85, color=_colour(k), label=f"{agent}: A road on B ground" if new else None)
+            ax.bar(pos, d["light_portion"], 0.85, bottom=d["dark_portion"], color=_lighter(_colour(k)),
+                   label=f"{agent}: B road on A ground" if new else None)
+            x.append(pos)
+            labels.append(d["label"])
+    ax.set_xticks(x, labels, rotation=90, fontsize="small")
+    ax.set_ylim(0, 1)
+    ax.set_ylabel("mean success over both orderings")
+    ax.set_title("Test II: success by texture pair (bars labelled AGENT/A/B)")
+    ax.grid(axis="y", alpha=0.3)
+    ax.legend(fontsize="small", ncol=max(1, n), loc="upper right")
+    fig.tight_layout()
+    _save(fig, path)
+
+
+def fitness_curves(curves: list[tuple[str, np.ndarray, np.ndarray, np.ndarray]], path: str | Path) -> None:
+    """Best (solid) and mean (dashed) fitness per generation; ``curves``: (label, generation, best, mean)."""
+    fig = Figure(figsize=(8.0, 4.5))
+    ax = fig.subplots()
+    for k, (label, generation, best, mean) in enumerate(curves):
+        ax.plot(generation, best, color=_colour(k), lw=1.2, label=f"run {label} best")
+        ax.plot(generation, mean, color=_colour(k), lw=0.8, ls="--", label=f"run {label} mean")
+    ax.set_xlabel("generation")
+    ax.set_ylabel("fitness")
+    ax.set_title("Fitness per generation")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize="small", ncol=2)
+    fig.tight_layout()
+    _save(fig, path)

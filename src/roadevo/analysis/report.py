@@ -1,0 +1,148 @@
+"""One Markdown report over runs: fitness curves, the table of runs, links to the test figures.
+
+Whether a run "solves all three scenes" is decided by behaviour, not by fitness: its best
+agent (the fittest individual of its fittest generation) is run on the Test I trials of each
+colour scene (75 per scene: 15 road shapes × 5 start headings) and must succeed in at least
+``SOLVED_PCT`` % of them in every scene. The per-scene columns make the paper's fixed-colour
+control readable: a 'grey' or 'fixed' perception run is expected to fail at least one scene.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from roadevo.analysis import figures
+from roadevo.errors import OutputError, RunDirError
+from roadevo.evaluation.agents import load_agent, run_config, run_label
+from roadevo.evaluation.postevaluation import TEST1_SCENES, Test1Trial, check_unique_labels, evaluate_agents, test1_suite
+from roadevo.evolution.run import read_generations
+
+SOLVED_PCT = 50.0
+"""A scene counts as solved when the run's best agent succeeds in at least this % of its Test I trials."""
+
+
+@dataclass(frozen=True)
+class RunRow:
+    run: str
+    run_dir: Path
+    perception: str
+    generations: int
+    configured_generations: int
+    final_best: float
+    best_ever: float
+    best_generation: int
+    agent: str
+    scene_success_pct: dict[int, float]
+
+    @property
+    def solves_all_scenes(self) -> bool:
+        return all(v >= SOLVED_PCT for v in self.scene_success_pct.values())
+
+
+def run_rows(run_dirs: list[str | Path], trials: list[Test1Trial], quiet: bool = True) -> tuple[list[RunRow], dict[str, list[dict]]]:
+    """The table of runs (best agents evaluated on the Test I ``trials``), and each run's
+    generation records (for the curves)."""
+    run_dirs = [Path(d) for d in run_dirs]
+    records, agents = {}, []
+    for d in run_dirs:
+        rows = read_generations(d)
+        if not rows:
+            raise RunDirError(f"{d}/generations.csv: no generation recorded yet")
+        records[run_label(d)] = rows
+        agents.append(load_agent(d))
+    check_unique_labels(agents)
+    outcomes = evaluate_agents(agents, trials, progress=None if quiet else "scenes (Test I)")
+    scene_of = np.array([t.scene for t in trials])
+    out = []
+    for i, (d, agent) in enumerate(zip(run_dirs, agents)):
+        rows = records[run_label(d)]
+        cfg = run_config(agent)
+        best = np.array([r["best_fitness"] for r in rows])
+        by_scene = {s: 100.0 * float(outcomes.success[i, scene_of == s].mean()) for s in TEST1_SCENES}
+        out.append(RunRow(run_label(d), d, cfg.trial.perception, len(rows), cfg.generations, float(best[-1]),
+                          float(np.nanmax(best)), agent.generation, agent.label, by_scene))
+    return out, records
+
+
+def _rel(target: Path, start: Path) -> str:
+    return Path(os.path.relpath(target.resolve(), start.resolve())).as_posix()
+
+
+def runs_markdown(rows: list[RunRow], report_dir: Path) -> str:
+    head = ("| Run | Perception | Generations | Final best fitness | Best-ever fitness (gen.) | Best agent | "
+            + " | ".join(f"Scene {s} success %" for s in TEST1_SCENES) + " | Solves all three scenes |")
+    lines = [head, "|---|---|---:|---:|---:|---|" + "---:|" * len(TEST1_SCENES) + "---|"]
+    for r in rows:
+        gens = f"{r.generations}" + (f" of {r.configured_generations}" if r.generations < r.configured_generations else "")
+        scenes = " | ".join(f"{r.scene_success_pct[s]:.1f}" for s in TEST1_SCENES)
+        lines.append(f"| [{r.run}]({_rel(r.run_dir, report_dir)}) | {r.perception} | {gens} | {r.final_best:.2f} | "
+                     f"{r.best_ever:.2f} ({r.best_generation}) | {r.agent} | {scenes} | {'yes' if r.solves_all_scenes else 'no'} |")
+    by_perception: dict[str, list[RunRow]] = {}
+    for r in rows:
+        by_perception.setdefault(r.perception, []).append(r)
+    tally = "; ".join(f"{p}: {sum(r.solves_all_scenes for r in rs)} of {len(rs)}" for p, rs in by_perception.items())
+    return "\n".join(lines) + f"\n\nRuns that solve all three scenes, by perception — {tally}.\n"
+
+
+def _section(title: str, directory: Path, report_dir: Path, items: list[tuple[str, str]], made_by: str) -> str:
+    """A section linking the files of ``directory`` that exist; embeds PNGs and Markdown tables."""
+    present = [(name, caption) for name, caption in items if (directory / name).exists()]
+    if not present:
+        return f"## {title}\n\nNo results in `{directory}`: run `{made_by}` to make them.\n"
+    parts = [f"## {title}\n"]
+    for name, caption in present:
+        path = directory / name
+        link = _rel(path, report_dir)
+        if name.endswith(".png"):
+            parts.append(f"![{caption}]({link})\n")
+        elif name.endswith(".md"):
+            parts.append(f"{caption} ([{name}]({link})):\n\n{path.read_text().strip()}\n")
+        else:
+            parts.append(f"- {caption}: [{name}]({link})\n")
+    return "\n".join(parts)
+
+
+def build_report(run_dirs: list[str | Path], out: str | Path = "report.md", test1_dir: str | Path = "test1",
+                 test2_dir: str | Path = "test2", quiet: bool = False) -> Path:
+    """Write the report and its fitness-curve PNG (``<name>-fitness.png`` beside it); return the report's path."""
+    out = Path(out)
+    report_dir = out.parent
+    try:
+        report_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise OutputError(f"{report_dir}: cannot create the report's directory ({e.strerror})") from None
+    trials = test1_suite()
+    rows, records = run_rows(run_dirs, trials, quiet)
+    curves_png = report_dir / f"{out.stem}-fitness.png"
+    figures.fitness_curves(
+        [(label, np.array([r["generation"] for r in rs]), np.array([r["best_fitness"] for r in rs]),
+          np.array([r["mean_fitness"] for r in rs])) for label, rs in records.items()],
+        curves_png,
+    )
+    test1_dir, test2_dir = Path(test1_dir), Path(test2_dir)
+    text = "\n".join([
+        "# roadevo report\n",
+        "## Fitness\n",
+        f"Best (solid) and mean (dashed) fitness of the population per generation.\n\n![Fitness curves]({_rel(curves_png, report_dir)})\n",
+        "## Runs\n",
+        f"A run solves all three scenes when its best agent (the fittest individual of its fittest generation) "
+        f"succeeds in at least {SOLVED_PCT:g} % of the {len(trials) // len(TEST1_SCENES)} Test I trials of every "
+        f"colour scene (15 road shapes × 5 start headings). Success: it reaches the penultimate tile.\n",
+        runs_markdown(rows, report_dir),
+        _section("Test I", test1_dir, report_dir, [
+            ("table2.md", "Table 2, the top ten agents"), ("figure4.png", "Figure 4"),
+            ("test1.csv", "all trials"), ("table2.csv", "Table 2 as CSV"), ("figure4.csv", "Figure 4 data"),
+        ], "roadevo test1 RUN_DIR…"),
+        _section("Test II", test2_dir, report_dir, [
+            ("figure6.png", "Figure 6"), ("test2.csv", "all trials"), ("figure6.csv", "Figure 6 data"),
+        ], "roadevo test2 AGENT…"),
+    ])
+    try:
+        out.write_text(text)
+    except OSError as e:
+        raise OutputError(f"{out}: cannot write the report ({e.strerror})") from None
+    return out

@@ -1,0 +1,57 @@
+"""``roadevo test1``: the paper's post-evaluation Test I on the best agents of one or more runs."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from roadevo.camera.sensor import PRESETS
+
+EPILOG = """\
+Trials: 15 road shapes of 28 tiles (27 spacings x 1.05 m = 28.35 m, the paper's 28 m):
+2 random roads for each bound ±20, ±30, ±40, ±50 degrees (one starting left, one right),
+constant bends of 20, 30, 40 degrees per tile (one starting left, one right; the direction
+reverses once the turn since the last reversal reaches 110 degrees) and one straight road;
+each in the 3 colour scenes, from 5 start
+headings (-45, -22.5, 0, 22.5, 45 degrees from the first tile) = 225 trials, the same for every
+agent (fixed seed, disjoint from evolution's). A trial lasts up to 1000 steps (200 s) and
+succeeds when the robot reaches the penultimate tile. Each agent is run with its run's
+settings from config.toml (perception included: a 'grey' or 'fixed' run is tested as such).
+
+Outputs in --out:
+  test1.csv     one row per agent and trial (success, tiles reached, % of the way to the
+                penultimate tile, steps)
+  table2.md/.csv  the top ten agents: Run-Gen., Success %, Mean distance, Std. dev.
+                (mean and population std of the % of tiles traversed over FAILED trials)
+  figure4.png/.csv  success of the best agent of each run by scene, road shape, heading
+
+examples:
+  roadevo test1 runs/seed-2 runs/seed-6 --out results/test1
+  roadevo test1 runs/seed-* --top 20
+"""
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "test1",
+        help="post-evaluation Test I: unseen road shapes and start headings (Table 2, Fig. 4)",
+        description="Evaluate the fittest individual of each of the TOP generations with the highest best "
+        "fitness of every run on the paper's 225 Test I trials.",
+        epilog=EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("run_dirs", nargs="+", type=Path, metavar="RUN_DIR", help="run directory made by `roadevo evolve`")
+    p.add_argument("--top", type=int, default=100, help="generations per run, by best fitness (default: 100, the paper's)")
+    p.add_argument("--out", type=Path, default=Path("test1"), help="output directory (default: ./test1)")
+    p.add_argument("--sensor-preset", choices=tuple(PRESETS), help="fast-sensor preset (default: each run's own)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from roadevo.evaluation.postevaluation import run_test1
+
+    files = run_test1(args.run_dirs, args.top, args.out, args.sensor_preset, args.quiet)
+    if not args.quiet:
+        print(f"wrote {files.trials_csv}, {files.table2_md}, {files.table2_csv}, {files.figure4_png}, {files.figure4_csv}")
+    return 0

@@ -1,0 +1,376 @@
+"""The paper's post-evaluation: Test I (unseen road shapes and start headings) and Test II
+(texture pairs), the agents they evaluate, and the files they write.
+
+Both suites are pure functions of a seed: every agent of every run faces exactly the same
+trials. Their draws come from ``SeedSequence(seed, spawn_key=(tag, stream))``, which hashes
+at least six 32-bit words ending in a non-zero one; evolution's ``SeedSequence([seed,
+stream, generation])`` hashes at most four (zero-padded), so no evolution stream can use the
+same entropy as a suite's, whatever the seeds.
+
+A trial succeeds when the robot reaches the penultimate tile (the trial then stops, as the
+road's end in the field of view makes the last tile meaningless); every trial records the
+percentage of the way from the first to the penultimate tile it got, which is 100 exactly
+when it succeeded.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from dataclasses import replace as dc_replace
+from functools import lru_cache
+from itertools import permutations
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from roadevo.analysis import figures, tables
+from roadevo.camera.camera import Camera
+from roadevo.config import ExperimentConfig
+from roadevo.errors import OutputError, RunDirError, UsageError
+from roadevo.evaluation.agents import Agent, load_agent, run_config, run_label, validate_genome
+from roadevo.evolution.engine import Environment, TrialEngine, TrialSettings
+from roadevo.evolution.run import BEST_GENOMES_FILE, load_best_genomes, read_generations, trial_settings
+from roadevo.scene.road import Road, bend_road, random_road, straight_road
+from roadevo.scene.scenes import Scene, colour_scene, texture_scene
+from roadevo.scene.sky import default_sky
+from roadevo.scene.texture import TEXTURE_NAMES
+
+DEFAULT_SUITE_SEED = 2013
+"""Seed of both suites' roads and noise (any value gives suites disjoint from evolution's)."""
+_SUITE_TAG = 0x7E57
+"""First word of the suites' spawn keys (see above)."""
+
+POSTEVAL_MAX_STEPS = 1000
+"""Steps of 0.2 s per post-evaluation trial: 200 s, enough to drive the 28 m road at 47 % of
+S_max (the paper does not give the length; 180 steps would end before the road does)."""
+
+TEST1_TILES = 28
+"""Tiles of a Test I road: 27 spacings of 1.05 m = 28.35 m, the paper's "28 m"."""
+TEST1_RANDOM_BOUNDS = (20.0, 30.0, 40.0, 50.0)
+"""±bounds of the per-tile heading change of the random roads (two roads each)."""
+TEST1_BEND_ANGLES = (20.0, 30.0, 40.0)
+"""Constant per-tile turns of the bend roads (one starting left, one right, each)."""
+TEST1_SCENES = (1, 2, 3)
+TEST1_HEADINGS = (-45.0, -22.5, 0.0, 22.5, 45.0)
+"""Start headings in degrees, relative to the first tile."""
+
+TEST2_TILES = 20
+TEST2_BOUND = 20.0
+TEST2_ROADS = 75
+"""Evolution-style roads of Test II: 20 tiles, ±20°, first bend alternating left and right."""
+
+ENV_CHUNK = 20
+"""Environments per trial engine. Each builds its own world colour map (measured: 8 to 20 MB
+for the Test I roads, 7 to 16 MB for Test II's), so a chunk's maps stay under 0.5 GB."""
+
+SIDES = ("left", "right")
+
+
+@dataclass(frozen=True, eq=False)
+class Test1Trial:
+    """One Test I trial: a road shape in a colour scene from a start heading."""
+
+    index: int
+    road_kind: str
+    """'random', 'bend' or 'straight'."""
+    bound_or_angle: float
+    """±bound (random), per-tile turn (bend) in degrees; 0 for the straight road."""
+    first: str
+    """Direction of the first bend ('left' or 'right'); '' for the straight road."""
+    scene: int
+    heading_deg: float
+    noise_seed: int
+    road: Road
+
+    def environment(self, texture_seed: int) -> Environment:
+        return Environment(colour_scene(self.scene, texture_seed), self.road,
+                           float(self.road.headings[0] + math.radians(self.heading_deg)), self.noise_seed)
+
+    def columns(self) -> dict:
+        return {"trial": self.index, "scene": self.scene, "road_kind": self.road_kind,
+                "bound_or_angle": self.bound_or_angle, "first": self.first, "heading": self.heading_deg}
+
+
+@dataclass(frozen=True, eq=False)
+class Test2Trial:
+    """One Test II trial: an evolution-style road with one texture on another, heading 0."""
+
+    index: int
+    road_texture: str
+    ground_texture: str
+    road_index: int
+    first: str
+    noise_seed: int
+    road: Road
+
+    def environment(self, texture_seed: int) -> Environment:
+        # texture scenes carry no noise channel: the seed is kept so the environment is complete
+        return Environment(_test2_scene(self.road_texture, self.ground_texture, texture_seed), self.road,
+                           float(self.road.headings[0]), self.noise_seed)
+
+    def columns(self) -> dict:
+        return {"trial": self.index, "road_texture": self.road_texture, "ground_texture": self.ground_texture,
+                "road_index": self.road_index, "first": self.first}
+
+
+@lru_cache(maxsize=None)
+def _test2_scene(road_texture: str, ground_texture: str, texture_seed: int) -> Scene:
+    """``texture_scene`` with one Sky object for all 30 pairs. Every pair's sky is the same
+    ``default_sky(texture_seed)``, but each call makes a new object and the sensor caches its
+    sky table (~0.3 s to compute) by object: shared, it is computed once, not 30 times."""
+    return dc_replace(texture_scene(road_texture, ground_texture, texture_seed), sky=_shared_sky(texture_seed))
+
+
+_shared_sky = lru_cache(maxsize=None)(default_sky)
+
+
+TEST1_COLUMNS = ("agent", "run", "generation", "trial", "scene", "road_kind", "bound_or_angle", "first", "heading",
+                 "success", "tiles_reached", "tiles_traversed_pct", "steps")
+TEST2_COLUMNS = ("agent", "run", "generation", "trial", "road_texture", "ground_texture", "road_index", "first",
+                 "success", "tiles_reached", "tiles_traversed_pct", "steps")
+
+
+def _suite_rng(seed: int, test: int) -> np.random.Generator:
+    return np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(_SUITE_TAG, test)))
+
+
+def test1_roads(seed: int = DEFAULT_SUITE_SEED) -> list[tuple[str, float, str, Road]]:
+    """The 15 road shapes of Test I as (kind, bound or angle, first bend, road)."""
+    rng = _suite_rng(seed, 1)
+    roads = []
+    for bound in TEST1_RANDOM_BOUNDS:
+        for side in SIDES:  # the two roads of a bound: one starting left, one right, as in evolution
+            roads.append(("random", bound, side, random_road(rng, TEST1_TILES, bound, side)))
+    for angle in TEST1_BEND_ANGLES:
+        for side in SIDES:
+            roads.append(("bend", angle, side, bend_road(angle, TEST1_TILES, side)))
+    roads.append(("straight", 0.0, "", straight_road(TEST1_TILES)))
+    return roads
+
+
+def test1_suite(seed: int = DEFAULT_SUITE_SEED) -> list[Test1Trial]:
+    """The 225 trials of Test I: 15 road shapes × 3 colour scenes × 5 start headings,
+    each with its own fixed noise seed."""
+    roads = test1_roads(seed)
+    noise = _suite_rng(seed, 3)
+    trials = []
+    for kind, value, first, road in roads:
+        for scene in TEST1_SCENES:
+            for heading in TEST1_HEADINGS:
+                trials.append(Test1Trial(len(trials), kind, value, first, scene, heading, int(noise.integers(0, 2**63 - 1)), road))
+    return trials
+
+
+def test2_suite(n_roads: int = TEST2_ROADS, seed: int = DEFAULT_SUITE_SEED) -> list[Test2Trial]:
+    """The trials of Test II: all 30 ordered (road, ground) pairs of the six textures ×
+    ``n_roads`` evolution-style roads (paper: 75, so 2250 trials), heading 0."""
+    if n_roads < 1:
+        raise UsageError(f"Test II needs at least one road, got {n_roads}")
+    rng = _suite_rng(seed, 2)
+    roads = [random_road(rng, TEST2_TILES, TEST2_BOUND, SIDES[k % 2]) for k in range(n_roads)]
+    noise = _suite_rng(seed, 4)
+    trials = []
+    for road_tex, ground_tex in permutations(TEXTURE_NAMES, 2):
+        for k, road in enumerate(roads):
+            trials.append(Test2Trial(len(trials), road_tex, ground_tex, k, SIDES[k % 2], int(noise.integers(0, 2**63 - 1)), road))
+    return trials
+
+
+# --- running agents on a suite -------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Outcomes:
+    """Results of agents × trials, arrays of shape (agents, trials)."""
+
+    success: np.ndarray
+    tiles_reached: np.ndarray
+    traversed_pct: np.ndarray
+    """100 · tiles reached / penultimate tile index, capped at 100."""
+    steps: np.ndarray
+
+
+def postevaluation_settings(cfg: ExperimentConfig, sensor_preset: str | None = None) -> TrialSettings:
+    """The run's trial settings (perception, robot, genes, sensor) made into post-evaluation
+    trials: longer, and ending at the penultimate tile."""
+    s = dc_replace(trial_settings(cfg), max_steps=POSTEVAL_MAX_STEPS, stop_at_penultimate=True)
+    return s if sensor_preset is None else dc_replace(s, sensor_preset=sensor_preset)
+
+
+def evaluate_genomes(genomes: np.ndarray, trials: list, settings: TrialSettings, camera: Camera = Camera(),
+                     texture_seed: int = 0, chunk: int = ENV_CHUNK, on_chunk=None) -> Outcomes:
+    """Every genome (n, 243) on every trial, ``chunk`` environments per trial engine.
+    ``on_chunk(k)`` is called after each engine with the number of trials it ran."""
+    genomes = np.atleast_2d(genomes)
+    shape = (genomes.shape[0], len(trials))
+    reached = np.empty(shape, np.int64)
+    steps = np.empty(shape, np.int64)
+    for start in range(0, len(trials), chunk):
+        part = trials[start : start + chunk]
+        engine = TrialEngine([t.environment(texture_seed) for t in part], settings, camera)
+        res = engine.run(genomes)
+        reached[:, start : start + len(part)] = res.tiles_reached
+        steps[:, start : start + len(part)] = res.steps
+        del engine, res  # free this chunk's maps before the next chunk builds its own
+        if on_chunk:
+            on_chunk(len(part))
+    penultimate = np.array([t.road.n_tiles - 2 for t in trials])
+    return Outcomes(reached >= penultimate, reached, 100.0 * np.minimum(reached, penultimate) / penultimate, steps)
+
+
+def evaluate_agents(agents: list[Agent], trials: list, sensor_preset: str | None = None,
+                    progress: str | None = None) -> Outcomes:
+    """Each agent on every trial, with its own run's settings (perception, camera, textures).
+
+    Agents whose runs share settings are run together, so each chunk's world maps are built
+    once for all of them (building maps costs more than running one agent). ``progress``:
+    the description of a progress bar over agents, or None for no bar.
+    """
+    configs: dict[Path | None, ExperimentConfig] = {}
+    groups: dict[tuple, list[int]] = {}
+    for i, agent in enumerate(agents):
+        if agent.run_dir not in configs:
+            configs[agent.run_dir] = run_config(agent)
+        cfg = configs[agent.run_dir]
+        key = (postevaluation_settings(cfg, sensor_preset), cfg.camera, cfg.environments.texture_seed)
+        groups.setdefault(key, []).append(i)
+    shape = (len(agents), len(trials))
+    out = Outcomes(np.zeros(shape, bool), np.zeros(shape, np.int64), np.zeros(shape), np.zeros(shape, np.int64))
+    bar = None
+    if progress is not None:
+        # a group advances all its agents at once: the bar counts fractions of agents
+        bar = tqdm(total=len(agents), desc=progress, dynamic_ncols=True,
+                   bar_format="{l_bar}{bar}| {n:.1f}/{total_fmt} agents [{elapsed}<{remaining}]")
+    for (settings, camera, texture_seed), members in groups.items():
+        genomes = np.stack([agents[i].genome for i in members])
+        step = (lambda k, m=len(members): bar.update(m * k / len(trials))) if bar else None
+        part = evaluate_genomes(genomes, trials, settings, camera, texture_seed, on_chunk=step)
+        for name in ("success", "tiles_reached", "traversed_pct", "steps"):
+            getattr(out, name)[members] = getattr(part, name)
+    if bar:
+        bar.close()
+    return out
+
+
+# --- choosing agents ------------------------------------------------------------------------
+
+
+def select_test1_agents(run_dir: str | Path, top: int = 100) -> list[Agent]:
+    """The fittest individual of each of the ``top`` generations with the highest best fitness
+    (fittest first; ties by earlier generation). Generations whose best fitness is NaN are skipped."""
+    if top < 1:
+        raise UsageError(f"--top must be >= 1, got {top}")
+    run_dir = Path(run_dir)
+    rows = read_generations(run_dir)
+    genomes = load_best_genomes(run_dir)
+    if len(rows) != genomes.shape[0]:
+        raise RunDirError(f"{run_dir}: generations.csv has {len(rows)} rows but {BEST_GENOMES_FILE} holds "
+                          f"{genomes.shape[0]} genomes (files from different runs?)")
+    ranked = sorted((r for r in rows if math.isfinite(r["best_fitness"])), key=lambda r: (-r["best_fitness"], r["generation"]))
+    if not ranked:
+        raise RunDirError(f"{run_dir}/generations.csv: no generation with a finite best_fitness")
+    label = run_label(run_dir)
+    return [Agent(validate_genome(genomes[r["generation"]], f"{run_dir}/{BEST_GENOMES_FILE}[{r['generation']}]"),
+                  f"{label}-{r['generation']}", run_dir, r["generation"]) for r in ranked[:top]]
+
+
+def parse_agent_spec(spec: str) -> Agent:
+    """An agent from ``RUN_DIR`` (its fittest generation), ``RUN_DIR:GEN`` or a genome file."""
+    if Path(spec).exists():
+        return load_agent(spec)
+    head, sep, tail = spec.rpartition(":")
+    if sep and Path(head).is_dir():
+        if not tail.isdigit():
+            raise UsageError(f"{spec}: the generation after ':' must be a non-negative integer, got {tail!r}")
+        return load_agent(head, int(tail))
+    raise UsageError(f"{spec}: no such run directory or genome file (expected RUN_DIR, RUN_DIR:GEN or a .npy/.json genome)")
+
+
+def check_unique_labels(agents: list[Agent]) -> None:
+    """Tables name agents by label: two agents with one label would merge."""
+    seen: dict[str, Agent] = {}
+    for a in agents:
+        if a.label in seen:
+            other = seen[a.label]
+            raise UsageError(f"two agents are both labelled {a.label!r} ({other.run_dir or 'genome file'} and "
+                             f"{a.run_dir or 'genome file'}): give the run directories or genome files distinct names")
+        seen[a.label] = a
+
+
+# --- files ------------------------------------------------------------------------------------
+
+
+def trial_rows(agents: list[Agent], trials: list, outcomes: Outcomes) -> list[dict]:
+    """One dict per (agent, trial) with the columns of test1.csv / test2.csv, typed."""
+    rows = []
+    for i, agent in enumerate(agents):
+        run = run_label(agent.run_dir) if agent.run_dir is not None else ""
+        for j, trial in enumerate(trials):
+            rows.append({"agent": agent.label, "run": run, "generation": agent.generation, **trial.columns(),
+                         "success": int(outcomes.success[i, j]), "tiles_reached": int(outcomes.tiles_reached[i, j]),
+                         "tiles_traversed_pct": float(outcomes.traversed_pct[i, j]), "steps": int(outcomes.steps[i, j])})
+    return rows
+
+
+def _prepare_out(out: Path) -> Path:
+    out = Path(out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise OutputError(f"{out}: cannot create the output directory ({e.strerror})") from None
+    return out
+
+
+@dataclass(frozen=True)
+class Test1Files:
+    trials_csv: Path
+    table2_md: Path
+    table2_csv: Path
+    figure4_png: Path
+    figure4_csv: Path
+
+
+def run_test1(run_dirs: list[str | Path], top: int = 100, out: str | Path = "test1", sensor_preset: str | None = None,
+              quiet: bool = False) -> Test1Files:
+    """Test I of the ``top`` agents of each run: test1.csv, Table 2 (Markdown + CSV), Figure 4 (PNG + CSV)."""
+    agents = [a for d in run_dirs for a in select_test1_agents(d, top)]
+    check_unique_labels(agents)
+    out = _prepare_out(out)
+    trials = test1_suite()
+    outcomes = evaluate_agents(agents, trials, sensor_preset, progress=None if quiet else "Test I")
+    rows = trial_rows(agents, trials, outcomes)
+    files = Test1Files(out / "test1.csv", out / "table2.md", out / "table2.csv", out / "figure4.png", out / "figure4.csv")
+    tables.write_dicts(files.trials_csv, rows, TEST1_COLUMNS)
+    summaries = tables.summarise_agents(rows)
+    tables.write_table2(summaries[: tables.TABLE2_ROWS], files.table2_md, files.table2_csv)
+    best = tables.best_per_run(summaries)
+    fig4 = tables.figure4_data(rows, [s.agent for s in best])
+    tables.write_dicts(files.figure4_csv, fig4)
+    figures.figure4(fig4, files.figure4_png)
+    return files
+
+
+@dataclass(frozen=True)
+class Test2Files:
+    trials_csv: Path
+    figure6_png: Path
+    figure6_csv: Path
+
+
+def run_test2(agent_specs: list[str], n_roads: int = TEST2_ROADS, out: str | Path = "test2",
+              sensor_preset: str | None = None, quiet: bool = False) -> Test2Files:
+    """Test II of each agent: test2.csv and Figure 6 (PNG + CSV)."""
+    trials = test2_suite(n_roads)
+    agents = [parse_agent_spec(s) for s in agent_specs]
+    check_unique_labels(agents)
+    out = _prepare_out(out)
+    outcomes = evaluate_agents(agents, trials, sensor_preset, progress=None if quiet else "Test II")
+    rows = trial_rows(agents, trials, outcomes)
+    files = Test2Files(out / "test2.csv", out / "figure6.png", out / "figure6.csv")
+    tables.write_dicts(files.trials_csv, rows, TEST2_COLUMNS)
+    fig6 = tables.figure6_data(rows)
+    tables.write_dicts(files.figure6_csv, fig6)
+    figures.figure6(fig6, files.figure6_png)
+    return files

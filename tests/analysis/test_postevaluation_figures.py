@@ -1,0 +1,51 @@
+import numpy as np
+import pytest
+from PIL import Image
+
+from roadevo.analysis import figures, tables
+from roadevo.errors import OutputError
+
+
+def _assert_drawn(path, min_size=(300, 200)):
+    assert path.stat().st_size > 0
+    with Image.open(path) as im:
+        assert im.format == "PNG"
+        assert im.size[0] >= min_size[0] and im.size[1] >= min_size[1]
+        pixels = np.asarray(im.convert("RGB"))
+    assert len(np.unique(pixels.reshape(-1, 3), axis=0)) > 20  # bars, text and axes, not a blank page
+
+
+def test_figure4_png(tmp_path):
+    rows = []
+    for agent, rate in (("2-1834", 0.8), ("6-1802", 0.5)):
+        for k, (scene, kind, value, heading) in enumerate(
+            (s, kind, v, h) for s in (1, 2, 3) for kind, v in (("random", 20.0), ("bend", 30.0), ("straight", 0.0))
+            for h in (-45.0, 0.0, 45.0)
+        ):
+            rows.append({"agent": agent, "scene": scene, "road_kind": kind, "bound_or_angle": value,
+                         "heading": heading, "success": int((k * 7919 % 100) < 100 * rate)})
+    data = tables.figure4_data(rows, ["2-1834", "6-1802"])
+    figures.figure4(data, tmp_path / "f4.png")
+    _assert_drawn(tmp_path / "f4.png")
+
+
+def test_figure6_png(tmp_path):
+    rows = [{"agent": agent, "road_texture": a, "ground_texture": b, "success": int((i + j + n) % 3 != 0)}
+            for n, agent in enumerate(("2", "6"))
+            for i, a in enumerate(("grass", "sand", "asphalt2")) for j, b in enumerate(("grass", "sand", "asphalt2")) if a != b
+            for _ in range(4)]
+    data = tables.figure6_data(rows)
+    assert len(data) == 6  # 3 unordered pairs x 2 agents
+    figures.figure6(data, tmp_path / "f6.png")
+    _assert_drawn(tmp_path / "f6.png")
+
+
+def test_fitness_curves_png(tmp_path):
+    g = np.arange(50)
+    figures.fitness_curves([("1", g, 100 + g * 2.0, 50 + g * 1.0), ("2", g, 90 + g * 1.5, 40 + g)], tmp_path / "c.png")
+    _assert_drawn(tmp_path / "c.png")
+
+
+def test_unwritable_figure_names_the_path(tmp_path):
+    with pytest.raises(OutputError, match="nodir"):
+        figures.fitness_curves([("1", np.arange(3), np.ones(3), np.ones(3))], tmp_path / "nodir" / "c.png")

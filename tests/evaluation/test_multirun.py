@@ -1,0 +1,53 @@
+import numpy as np
+import pytest
+
+from roadevo.config import config_from_dict, load_config
+from roadevo.errors import RunDirError
+from roadevo.evaluation.multirun import evolve_many
+from roadevo.evolution.run import evolve, read_generations
+
+TINY = {
+    "seed": 4,
+    "generations": 2,
+    "ga": {"population": 6, "elites": 1, "parents": 3},
+    "environments": {"roads_per_generation": 1, "tiles": 8},
+    "trial": {"max_steps": 30},
+    "run": {"checkpoint_seconds": 0.0},
+}
+
+
+@pytest.mark.slow  # two spawned workers each load Numba and its cached kernels: 7 to 12 s
+def test_two_runs_in_two_single_threaded_workers_match_runs_made_alone(tmp_path):
+    cfg = config_from_dict(TINY)
+    summaries = evolve_many(cfg, tmp_path / "many", 2, quiet=True)
+    assert [s.seed for s in summaries] == [4, 5]
+    assert [s.threads for s in summaries] == [1, 1]  # NUMBA_NUM_THREADS=1 took effect in the workers
+    for s in summaries:
+        d = tmp_path / "many" / f"seed-{s.seed}"
+        assert s.out == d and s.generations == 2
+        assert load_config(d / "config.toml").seed == s.seed
+        assert len(read_generations(d)) == 2
+    alone = config_from_dict({**TINY, "seed": 5})
+    evolve(alone, tmp_path / "alone")
+    assert np.array_equal(np.load(tmp_path / "alone" / "best_genomes.npy"), np.load(tmp_path / "many" / "seed-5" / "best_genomes.npy"))
+    assert summaries[1].best_fitness == max(r["best_fitness"] for r in read_generations(tmp_path / "alone"))
+    # an existing set is not overwritten: refused before any worker starts
+    with pytest.raises(RunDirError, match="seed-4: already holds a run; use --resume"):
+        evolve_many(cfg, tmp_path / "many", 2, quiet=True)
+
+
+def test_one_run_in_process_and_resume_continues_the_set(tmp_path, capsys):
+    cfg = config_from_dict(TINY)
+    with pytest.raises(RunDirError, match=r"no run of seeds 4\.\.5 to resume \(found: none\)"):
+        evolve_many(cfg, tmp_path, 2, resume=True, quiet=True)
+    [first] = evolve_many(cfg, tmp_path, 1)
+    assert first.generations == 2 and (tmp_path / "seed-4" / "checkpoint.npz").exists()
+    assert "seed-4: 2 generations" in capsys.readouterr().out
+    # with resume the started run continues with its saved config (here extended), not the one
+    # given, and the run never started starts from the one given
+    other = {**TINY, "ga": {"population": 8, "elites": 1, "parents": 3}}
+    again = evolve_many(config_from_dict(other), tmp_path, 2, resume=True, quiet=True, workers=1, generations=3)
+    assert [(s.seed, s.generations) for s in again] == [(4, 3), (5, 3)]
+    assert len(read_generations(tmp_path / "seed-4")) == 3
+    assert load_config(tmp_path / "seed-4" / "config.toml") == config_from_dict({**TINY, "generations": 3})
+    assert load_config(tmp_path / "seed-5" / "config.toml") == config_from_dict({**other, "seed": 5, "generations": 3})

@@ -1,0 +1,173 @@
+import math
+from collections import Counter
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from helpers import straight_driver_genome
+from roadevo.config import ExperimentConfig, config_from_dict
+from roadevo.errors import RunDirError, UsageError
+from roadevo.evaluation import postevaluation as pe
+from roadevo.evaluation.agents import Agent
+from roadevo.evolution.run import draw_environments
+from roadevo.scene.texture import TEXTURE_NAMES
+
+
+def test_test1_suite_holds_exactly_the_papers_trials():
+    trials = pe.test1_suite()
+    assert len(trials) == 225
+    assert [t.index for t in trials] == list(range(225))
+    roads = {id(t.road): t for t in trials}
+    assert len(roads) == 15
+    shapes = Counter((t.road_kind, t.bound_or_angle, t.first) for t in roads.values())
+    assert shapes == Counter(
+        [("random", b, s) for b in (20.0, 30.0, 40.0, 50.0) for s in ("left", "right")]
+        + [("bend", a, s) for a in (20.0, 30.0, 40.0) for s in ("left", "right")]
+        + [("straight", 0.0, "")]
+    )
+    assert Counter(t.road_kind for t in trials) == {"random": 120, "bend": 90, "straight": 15}
+    assert Counter(t.scene for t in trials) == {1: 75, 2: 75, 3: 75}
+    assert Counter(t.heading_deg for t in trials) == {-45.0: 45, -22.5: 45, 0.0: 45, 22.5: 45, 45.0: 45}
+    # every road shape is seen in every scene from every heading, once
+    assert len({(id(t.road), t.scene, t.heading_deg) for t in trials}) == 225
+    assert len({t.noise_seed for t in trials}) == 225
+    for t in roads.values():
+        assert t.road.n_tiles == 28
+        assert t.road.length() == pytest.approx(28.35)
+        assert t.road.tile_size == pytest.approx(1.40)
+
+
+def test_test1_road_shapes_follow_their_kind():
+    for kind, value, first, road in pe.test1_roads():
+        turns = np.degrees(np.diff(road.headings))
+        if kind == "straight":
+            assert np.all(turns == 0)
+            continue
+        assert math.copysign(1, turns[0]) == (1 if first == "left" else -1)
+        if kind == "bend":
+            assert np.allclose(np.abs(turns), value)
+            # the turn reverses once the corner since the last reversal reaches 110°
+            runs = np.diff(np.flatnonzero(np.diff(np.sign(turns)) != 0))
+            assert runs.size and np.all(runs == math.ceil(110 / value))
+        else:
+            assert np.all(np.abs(turns) <= value) and np.abs(turns).max() > value / 2
+
+
+def test_test1_start_headings_are_relative_to_the_first_tile():
+    trial = next(t for t in pe.test1_suite() if t.heading_deg == -22.5)
+    env = trial.environment(texture_seed=0)
+    assert env.start_heading == pytest.approx(trial.road.headings[0] + math.radians(-22.5))
+    assert env.scene.name == f"scene{trial.scene}" and env.noise_seed == trial.noise_seed
+
+
+def test_suites_are_fixed_by_their_seed_and_not_evolutions_roads():
+    a, b, c = pe.test1_suite(), pe.test1_suite(), pe.test1_suite(seed=7)
+    assert all(np.array_equal(x.road.centres, y.road.centres) and x.noise_seed == y.noise_seed for x, y in zip(a, b))
+    assert not np.allclose(a[0].road.centres, c[0].road.centres)
+    # the suite seed 2013 does not reuse the roads of an evolution run seeded 2013
+    evolution = draw_environments(config_from_dict({"seed": pe.DEFAULT_SUITE_SEED}), 1)[0].road
+    suite = pe.test2_suite(2)[0].road
+    assert not np.allclose(evolution.centres, suite.centres)
+
+
+def test_test2_suite_holds_exactly_the_papers_trials():
+    trials = pe.test2_suite()
+    assert len(trials) == 2250
+    pairs = Counter((t.road_texture, t.ground_texture) for t in trials)
+    assert len(pairs) == 30 and set(pairs.values()) == {75}
+    assert all(r != g for r, g in pairs) and {r for r, _ in pairs} == set(TEXTURE_NAMES)
+    roads = {t.road_index: t.road for t in trials}
+    assert len(roads) == 75 and all(r.n_tiles == 20 for r in roads.values())
+    assert all(Counter(t.road_index for t in trials)[k] == 30 for k in roads)
+    for t in trials:
+        assert t.first == ("left" if t.road_index % 2 == 0 else "right")
+        assert np.sign(np.diff(t.road.headings)[0]) == (1 if t.first == "left" else -1)
+        assert np.abs(np.degrees(np.diff(t.road.headings))).max() <= 20
+    env = trials[0].environment(texture_seed=0)
+    assert env.start_heading == 0.0 and env.scene.noise_channel == -1
+    assert len(pe.test2_suite(3)) == 90
+    with pytest.raises(UsageError, match="at least one road"):
+        pe.test2_suite(0)
+
+
+def test_straight_driver_succeeds_on_the_straight_road_and_fails_on_40_degree_bends():
+    trials = [t for t in pe.test1_suite() if t.heading_deg == 0 and (t.road_kind == "straight" or (t.road_kind == "bend" and t.bound_or_angle == 40))]
+    assert len(trials) == 9
+    out = pe.evaluate_genomes(straight_driver_genome(), trials, pe.postevaluation_settings(ExperimentConfig()), chunk=4)
+    straight = np.array([t.road_kind == "straight" for t in trials])
+    assert out.success.shape == (1, 9)
+    assert out.success[0, straight].all() and not out.success[0, ~straight].any()
+    assert np.all(out.traversed_pct[0, straight] == 100.0) and np.all(out.tiles_reached[0, straight] == 26)
+    assert np.all(out.traversed_pct[0, ~straight] < 20.0)
+    # at full speed (60 mm per step) the penultimate tile's circle, 26 × 1.05 − 0.6 m ahead, is ~445 steps away
+    assert np.all((out.steps[0, straight] > 400) & (out.steps[0, straight] < 500))
+
+
+def test_postevaluation_settings_keep_the_runs_perception():
+    cfg = config_from_dict({"trial": {"perception": "grey", "max_steps": 30, "sensor_preset": "fast"}})
+    s = pe.postevaluation_settings(cfg)
+    assert (s.perception, s.max_steps, s.stop_at_penultimate, s.sensor_preset) == ("grey", 1000, True, "fast")
+    assert pe.postevaluation_settings(cfg, sensor_preset="precise").sensor_preset == "precise"
+
+
+def test_evaluate_agents_uses_each_runs_perception(tmp_path):
+    # random genomes whose wheels depend on what they see, from two runs that differ only in
+    # perception: each run's agents must get exactly the results of that perception
+    genomes = np.random.default_rng(3).random((8, 243))
+    trials = pe.test1_suite()[:5]
+    agents = []
+    for perception in ("dynamic", "grey"):
+        d = tmp_path / perception
+        d.mkdir()
+        (d / "config.toml").write_text(f'[trial]\nperception = "{perception}"\n')
+        agents += [Agent(g, f"{perception}-{k}", d, k) for k, g in enumerate(genomes)]
+    both = pe.evaluate_agents(agents, trials)
+    for k, perception in enumerate(("dynamic", "grey")):
+        alone = pe.evaluate_genomes(genomes, trials, pe.postevaluation_settings(config_from_dict({"trial": {"perception": perception}})))
+        assert np.array_equal(both.steps[8 * k : 8 * k + 8], alone.steps)
+    assert not np.array_equal(both.steps[:8], both.steps[8:])
+
+
+def _fake_run(d: Path, best_fitness: list[float]) -> np.ndarray:
+    d.mkdir(parents=True)
+    cols = "generation,best_fitness,mean_fitness"
+    lines = [cols] + [f"{g},{f!r},0.0" for g, f in enumerate(best_fitness)]
+    (d / "generations.csv").write_text("\n".join(lines) + "\n")
+    genomes = np.random.default_rng(len(best_fitness)).random((len(best_fitness), 243))
+    np.save(d / "best_genomes.npy", genomes)
+    return genomes
+
+
+def test_select_test1_agents_takes_the_fittest_generations(tmp_path):
+    genomes = _fake_run(tmp_path / "seed-2", [3.0, 9.0, float("nan"), 9.0, 1.0, 7.0])
+    agents = pe.select_test1_agents(tmp_path / "seed-2", top=3)
+    assert [a.label for a in agents] == ["2-1", "2-3", "2-5"]
+    assert [a.generation for a in agents] == [1, 3, 5]
+    assert np.array_equal(agents[2].genome, genomes[5])
+    assert len(pe.select_test1_agents(tmp_path / "seed-2", top=100)) == 5  # NaN generation skipped
+    with pytest.raises(UsageError, match="--top"):
+        pe.select_test1_agents(tmp_path / "seed-2", top=0)
+    _fake_run(tmp_path / "short", [1.0, 2.0])
+    np.save(tmp_path / "short" / "best_genomes.npy", genomes[:1])
+    with pytest.raises(RunDirError, match="2 rows but best_genomes.npy holds 1"):
+        pe.select_test1_agents(tmp_path / "short")
+    with pytest.raises(RunDirError, match="generations.csv"):
+        pe.select_test1_agents(tmp_path / "missing")
+
+
+def test_agent_specs(tmp_path):
+    genomes = _fake_run(tmp_path / "seed-6", [1.0, 5.0, 2.0])
+    assert pe.parse_agent_spec(str(tmp_path / "seed-6")).label == "6-1"
+    a = pe.parse_agent_spec(f"{tmp_path / 'seed-6'}:2")
+    assert a.label == "6-2" and np.array_equal(a.genome, genomes[2])
+    np.save(tmp_path / "g.npy", genomes[0])
+    assert pe.parse_agent_spec(str(tmp_path / "g.npy")).label == "g"
+    with pytest.raises(UsageError, match="non-negative integer"):
+        pe.parse_agent_spec(f"{tmp_path / 'seed-6'}:x")
+    with pytest.raises(RunDirError, match="generation 9 not in the run"):
+        pe.parse_agent_spec(f"{tmp_path / 'seed-6'}:9")
+    with pytest.raises(UsageError, match="no such run directory or genome file"):
+        pe.parse_agent_spec(str(tmp_path / "nope"))
+    with pytest.raises(UsageError, match="both labelled '6-2'"):
+        pe.check_unique_labels([a, pe.parse_agent_spec(f"{tmp_path / 'seed-6'}:2")])
