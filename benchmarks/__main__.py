@@ -66,6 +66,9 @@ def run_suite(quick: bool, opengl: bool, postevaluation: bool) -> dict:
         from benchmarks.postevaluation_speed import measure_postevaluation
 
         out.update(measure_postevaluation())
+    from benchmarks.video_speed import measure_video
+
+    out.update(measure_video(200, repeats=1 if quick else 2))
     out["suite_seconds"] = time.time() - t0
     return out
 
@@ -93,7 +96,7 @@ def table(res: dict) -> str:
         lines.append(f"{label:52s} {v:14.6g} {op + ' ' + str(target):>12s}  {'yes' if ok else 'NO'}")
     for key in ("opengl_frames_per_s", "engine_robot_steps_per_s_1_thread", "engine_robot_steps_per_s_as_run_random_population",
                 "generation_seconds_median_random_population", "projected_2000_generations_minutes", "sensor_frames_per_s_fast",
-                "sensor_frames_per_s_precise", "test1_seconds_one_agent", "test2_seconds_one_agent"):
+                "sensor_frames_per_s_precise", "test1_seconds_one_agent", "test2_seconds_one_agent", "video_seconds"):
         if res.get(key) is not None:
             lines.append(f"{key:52s} {res[key]:14.6g}")
     return "\n".join(lines)

@@ -154,20 +154,3 @@ def test_still_frame_and_bad_options(files, tmp_path, capsys):
                  str(still), "--still-step", "9"]) == 2
     assert "error" in capsys.readouterr().err
 
-
-@pytest.mark.slow
-def test_a_200_step_video_takes_under_20_seconds(files, tmp_path):
-    """The issue's budget, for the whole command (trial, rendering, encoding) at 1280x720."""
-    import time
-
-    from imageio_ffmpeg import count_frames_and_secs
-
-    d, _ = files
-    save_road(straight_road(20), tmp_path / "long.json")
-    t0 = time.perf_counter()
-    rc = main(["video", str(d / "straight.npy"), "--road", str(tmp_path / "long.json"), "--steps", "200",
-               "--out", str(tmp_path / "long.mp4"), "--quiet"])
-    seconds = time.perf_counter() - t0
-    assert rc == 0
-    assert count_frames_and_secs(str(tmp_path / "long.mp4"))[0] == 200
-    assert seconds < 20.0, f"{seconds:.1f} s"

@@ -25,7 +25,7 @@ def register(sub) -> None:
     p.add_argument("--seed", type=int, help="master seed (overrides the config)")
     p.add_argument("--out", type=Path, help="run directory (default: runs/seed-SEED)")
     p.add_argument("--resume", action="store_true", help="continue the run in --out from its last checkpoint")
-    p.add_argument("--runs", type=int, default=1, help="independent runs with seeds SEED, SEED+1, ...; each in OUT/seed-S")
+    p.add_argument("--runs", type=int, default=1, help="independent runs with seeds SEED, SEED+1, ... (two at a time), each in OUT/seed-S; with --resume, --seed names the set's first seed")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--print-config", action="store_true", help="print the resolved config as TOML and exit")
     p.set_defaults(func=run)
@@ -49,8 +49,10 @@ def run(args) -> int:
     from roadevo.config import config_to_toml
     from roadevo.errors import ConfigError
 
-    if args.resume and (args.config or args.seed is not None):
-        raise ConfigError("--resume continues the run in --out with its saved config.toml: drop --config/--seed")
+    if args.resume and args.config:
+        raise ConfigError("--resume continues the run(s) in --out with their saved config.toml: drop --config")
+    if args.resume and args.seed is not None and args.runs == 1:
+        raise ConfigError("--resume continues the run in --out with its saved config.toml: drop --seed")
     if args.resume and not args.out:
         raise ConfigError("--resume needs --out RUN_DIR")
     cfg = resolve_config(args)
@@ -67,7 +69,7 @@ def run(args) -> int:
         return 0
     from roadevo.evaluation.multirun import evolve_many
 
-    evolve_many(cfg, args.out or Path("runs"), args.runs, args.resume, args.quiet)
+    evolve_many(cfg, args.out or Path("runs"), args.runs, args.resume, args.quiet, generations=args.generations)
     return 0
 
 

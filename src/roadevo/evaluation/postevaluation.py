@@ -18,7 +18,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from dataclasses import replace as dc_replace
-from functools import lru_cache
 from itertools import permutations
 from pathlib import Path
 
@@ -34,7 +33,6 @@ from roadevo.evolution.engine import Environment, TrialEngine, TrialSettings
 from roadevo.evolution.run import BEST_GENOMES_FILE, load_best_genomes, read_generations, trial_settings
 from roadevo.scene.road import Road, bend_road, random_road, straight_road
 from roadevo.scene.scenes import Scene, colour_scene, texture_scene
-from roadevo.scene.sky import default_sky
 from roadevo.scene.texture import TEXTURE_NAMES
 
 DEFAULT_SUITE_SEED = 2013
@@ -107,23 +105,12 @@ class Test2Trial:
 
     def environment(self, texture_seed: int) -> Environment:
         # texture scenes carry no noise channel: the seed is kept so the environment is complete
-        return Environment(_test2_scene(self.road_texture, self.ground_texture, texture_seed), self.road,
+        return Environment(texture_scene(self.road_texture, self.ground_texture, texture_seed), self.road,
                            float(self.road.headings[0]), self.noise_seed)
 
     def columns(self) -> dict:
         return {"trial": self.index, "road_texture": self.road_texture, "ground_texture": self.ground_texture,
                 "road_index": self.road_index, "first": self.first}
-
-
-@lru_cache(maxsize=None)
-def _test2_scene(road_texture: str, ground_texture: str, texture_seed: int) -> Scene:
-    """``texture_scene`` with one Sky object for all 30 pairs. Every pair's sky is the same
-    ``default_sky(texture_seed)``, but each call makes a new object and the sensor caches its
-    sky table (~0.3 s to compute) by object: shared, it is computed once, not 30 times."""
-    return dc_replace(texture_scene(road_texture, ground_texture, texture_seed), sky=_shared_sky(texture_seed))
-
-
-_shared_sky = lru_cache(maxsize=None)(default_sky)
 
 
 TEST1_COLUMNS = ("agent", "run", "generation", "trial", "scene", "road_kind", "bound_or_angle", "first", "heading",

@@ -8,6 +8,7 @@ sensor sample the very same function of direction.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -29,9 +30,11 @@ class Sky:
         object.__setattr__(self, "rgb", np.ascontiguousarray(self.rgb, dtype=np.float32))
 
 
+@lru_cache(maxsize=8)
 def default_sky(seed: int = 0) -> Sky:
     """Pale at the horizon, blue at the zenith, soft clouds and a faint distant skyline so
-    that turning changes what the top rows see."""
+    that turning changes what the top rows see. Cached: one object per seed, so that the
+    sensor's per-sky tables (keyed by object) are computed once."""
     rng = np.random.default_rng([seed, 7])
     el = SKY_MIN_ELEVATION_DEG + (np.arange(SKY_ELEVATION_TEXELS) + 0.5) / SKY_ELEVATION_TEXELS * (90 - SKY_MIN_ELEVATION_DEG)
     t = np.clip(el / 60.0, 0.0, 1.0)[:, None, None]
