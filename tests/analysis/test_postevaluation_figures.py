@@ -40,12 +40,7 @@ def test_figure6_png(tmp_path):
     _assert_drawn(tmp_path / "f6.png")
 
 
-def test_fitness_curves_png(tmp_path):
-    g = np.arange(50)
-    figures.fitness_curves([("1", g, 100 + g * 2.0, 50 + g * 1.0), ("2", g, 90 + g * 1.5, 40 + g)], tmp_path / "c.png")
-    _assert_drawn(tmp_path / "c.png")
-
-
 def test_unwritable_figure_names_the_path(tmp_path):
+    rows = [{"agent": "1", "road_texture": "grass", "ground_texture": "sand", "success": 1}]
     with pytest.raises(OutputError, match="nodir"):
-        figures.fitness_curves([("1", np.arange(3), np.ones(3), np.ones(3))], tmp_path / "nodir" / "c.png")
+        figures.figure6(tables.figure6_data(rows), tmp_path / "nodir" / "c.png")

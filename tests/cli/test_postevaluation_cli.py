@@ -103,7 +103,7 @@ def test_report_of_a_straight_driver_run_without_test_results(tmp_path, monkeypa
     # can only succeed on the straight road from heading 0
     run = tmp_path / "runs" / "straight"
     run.mkdir(parents=True)
-    (run / "generations.csv").write_text("generation,best_fitness,mean_fitness\n0,10.0,5.0\n1,12.5,6.0\n")
+    (run / "generations.csv").write_text("generation,best_fitness,mean_fitness,std_fitness\n0,10.0,5.0,1.0\n1,12.5,6.0,1.5\n")
     np.save(run / "best_genomes.npy", np.stack([np.full(243, 0.5), straight_driver_genome()]))
     monkeypatch.chdir(tmp_path)
     assert main(["report", "runs/straight", "--quiet"]) == 0

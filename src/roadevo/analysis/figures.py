@@ -94,19 +94,3 @@ def figure6(data: list[dict], path: str | Path) -> None:
     ax.legend(fontsize="small", ncol=max(1, n), loc="upper right")
     fig.tight_layout()
     _save(fig, path)
-
-
-def fitness_curves(curves: list[tuple[str, np.ndarray, np.ndarray, np.ndarray]], path: str | Path) -> None:
-    """Best (solid) and mean (dashed) fitness per generation; ``curves``: (label, generation, best, mean)."""
-    fig = Figure(figsize=(8.0, 4.5))
-    ax = fig.subplots()
-    for k, (label, generation, best, mean) in enumerate(curves):
-        ax.plot(generation, best, color=_colour(k), lw=1.2, label=f"run {label} best")
-        ax.plot(generation, mean, color=_colour(k), lw=0.8, ls="--", label=f"run {label} mean")
-    ax.set_xlabel("generation")
-    ax.set_ylabel("fitness")
-    ax.set_title("Fitness per generation")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize="small", ncol=2)
-    fig.tight_layout()
-    _save(fig, path)

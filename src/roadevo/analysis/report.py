@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from roadevo.analysis import figures
+from roadevo.analysis.plots import fitness_curves_figure
 from roadevo.errors import OutputError, RunDirError
 from roadevo.evaluation.agents import load_agent, run_config, run_label
 from roadevo.evaluation.postevaluation import TEST1_SCENES, Test1Trial, check_unique_labels, evaluate_agents, test1_suite
@@ -118,16 +119,12 @@ def build_report(run_dirs: list[str | Path], out: str | Path = "report.md", test
     trials = test1_suite()
     rows, records = run_rows(run_dirs, trials, quiet)
     curves_png = report_dir / f"{out.stem}-fitness.png"
-    figures.fitness_curves(
-        [(label, np.array([r["generation"] for r in rs]), np.array([r["best_fitness"] for r in rs]),
-          np.array([r["mean_fitness"] for r in rs])) for label, rs in records.items()],
-        curves_png,
-    )
+    fitness_curves_figure(run_dirs, curves_png)
     test1_dir, test2_dir = Path(test1_dir), Path(test2_dir)
     text = "\n".join([
         "# roadevo report\n",
         "## Fitness\n",
-        f"Best (solid) and mean (dashed) fitness of the population per generation.\n\n![Fitness curves]({_rel(curves_png, report_dir)})\n",
+        f"Best fitness and the population's mean ± std per generation (as `roadevo plot` draws them).\n\n![Fitness curves]({_rel(curves_png, report_dir)})\n",
         "## Runs\n",
         f"A run solves all three scenes when its best agent (the fittest individual of its fittest generation) "
         f"succeeds in at least {SOLVED_PCT:g} % of the {len(trials) // len(TEST1_SCENES)} Test I trials of every "
