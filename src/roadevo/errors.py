@@ -36,3 +36,7 @@ class UsageError(RoadevoError, ValueError):
 
 class OutputError(RoadevoError, OSError):
     """An output file (image, JSON) cannot be written where the user asked."""
+
+
+class TrialsFileError(RoadevoError, ValueError):
+    """A post-evaluation trials CSV (test1.csv, test2.csv) is missing or malformed."""

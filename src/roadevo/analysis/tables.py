@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from roadevo.errors import OutputError, RoadevoError
+from roadevo.errors import OutputError, TrialsFileError
 from roadevo.scene.texture import TEXTURE_LABELS, TEXTURE_NAMES
 
 TABLE2_ROWS = 10
@@ -33,10 +33,6 @@ TABLE2_ROWS = 10
 INT_COLUMNS = ("trial", "scene", "success", "tiles_reached", "steps", "road_index")
 FLOAT_COLUMNS = ("bound_or_angle", "heading", "tiles_traversed_pct")
 ROAD_KIND_ORDER = ("random", "bend", "straight")
-
-
-class TrialsFileError(RoadevoError, ValueError):
-    """A test1.csv / test2.csv file is missing, lacks a column or holds a malformed value."""
 
 
 def read_trials_csv(path: str | Path, required: tuple[str, ...] = ("agent", "run", "generation", "success", "tiles_traversed_pct")) -> list[dict]:
