@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# The replication in docs/results.md, as it was run (2 cores; about an hour in all).
+# Every number in docs/results.md comes from the files these commands write.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+OUT=${OUT:-runs/paper}
+mkdir -p "$OUT"
+
+# 1. Evolution: the paper's config (roadevo's embedded default), seeds 1 and 2, and the
+#    fixed-colour control on seed 1 (same environments generation by generation as seed 1),
+#    one Numba thread each so that three runs share two cores.
+for s in 1 2; do
+  NUMBA_NUM_THREADS=1 roadevo evolve --seed "$s" --out "$OUT/seed-$s" --quiet &
+done
+NUMBA_NUM_THREADS=1 roadevo evolve --config experiments/fixed-colour.toml --seed 1 --out "$OUT/fixed-seed-1" --quiet &
+wait
+#    Four more seeds of the paper's config, two at a time (roadevo's own multi-run mode).
+roadevo evolve --runs 4 --seed 3 --out "$OUT" --quiet
+
+# 2. Post-evaluation (docs/postevaluation.md).
+roadevo test1 "$OUT"/seed-{1,2,3,4,5,6} --top 100 --out results/test1 --quiet
+roadevo test1 "$OUT/fixed-seed-1" --top 100 --out results/test1-fixed --quiet
+roadevo test2 "$OUT/seed-1" "$OUT/seed-2" --out results/test2 --quiet
+roadevo report "$OUT"/seed-{1,2,3,4,5,6} "$OUT/fixed-seed-1" --test1 results/test1 --test2 results/test2 --out results/report.md --quiet
+roadevo plot "$OUT/seed-1" "$OUT/seed-2" "$OUT/fixed-seed-1" --out results/plots

@@ -1,0 +1,1 @@
+"""Other APIs onto the same simulation (Gymnasium)."""
