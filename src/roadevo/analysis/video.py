@@ -678,7 +678,13 @@ def write_video(record: TrialRecord, path: str | Path, every: int = 1, fps: floa
     video_steps = set(frame_steps(record.steps, every).tolist())
     n_written = 0
     if fmt == "mp4":
-        import imageio.v2 as iio
+        try:
+            import imageio.v2 as iio
+            import imageio_ffmpeg  # noqa: F401  (the plugin that writes mp4)
+        except ImportError:
+            from roadevo.errors import OptionalDependencyError
+
+            raise OptionalDependencyError("writing mp4 needs imageio and imageio-ffmpeg: pip install 'roadevo[video]' (or write a .gif)") from None
 
         writer = iio.get_writer(path, format="FFMPEG", mode="I", fps=fps, codec="libx264", quality=None,
                                 pixelformat="yuv420p", macro_block_size=2, ffmpeg_log_level="error",
