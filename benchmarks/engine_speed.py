@@ -39,9 +39,13 @@ def cruising_genomes(n: int, seed: int = 0) -> np.ndarray:
     return g
 
 
+FULL_LENGTH_TILES = 20
+"""Straight roads of the evolution's 20 tiles (19.95 m): a cruising robot covers 10.8 m in
+180 steps and never leaves them."""
+
+
 def full_length_environments(n_roads: int = 2, scenes=(1, 2, 3)) -> list[Environment]:
-    """Straight 60-tile roads: a cruising robot covers 10.8 m in 180 steps and never leaves them."""
-    return [Environment(colour_scene(s), straight_road(60), 0.0, 1000 * r + s) for r in range(n_roads) for s in scenes]
+    return [Environment(colour_scene(s), straight_road(FULL_LENGTH_TILES), 0.0, 1000 * r + s) for r in range(n_roads) for s in scenes]
 
 
 def _best_rate(fn, repeats: int) -> tuple[float, float]:
@@ -89,27 +93,34 @@ def batch_scaling(batch_sizes=(6, 36, 360, 1200, 3600), repeats: int = 2) -> dic
 
 
 def generation_seconds(generations: int = 8, cfg: ExperimentConfig = ExperimentConfig(), start: str = "random") -> dict:
-    """Wall seconds of whole generations of the paper's config (environments + world maps +
-    trials + breeding). ``start='random'``: a fresh population as at a run's start (many trials
-    end early); ``start='full'``: cruising genomes on the real environments' map sizes but
-    straight roads, so every trial runs 180 steps — an upper bound for any phase of a run."""
-    if start == "random":
-        pop = initial_population(rng_for(cfg, 0, 0), cfg.ga, ctrnn.N_GENES)
-    else:
-        pop = cruising_genomes(cfg.ga.population)
-    times, steps = [], []
+    """Wall seconds of whole generations of the paper's config: drawing the environments,
+    building their world maps, all trials, breeding.
+
+    ``start='random'``: a fresh population as at a run's start (many trials end early).
+    ``start='full'``: an upper bound for any phase of a run: the real generation's
+    environments and maps are drawn and built (timed), but the trials are run by cruising
+    genomes on straight 20-tile roads in the same scenes (timed), so that all 360 trials
+    last the full 180 steps, which real trials never all do.
+    """
+    pop = initial_population(rng_for(cfg, 0, 0), cfg.ga, ctrnn.N_GENES) if start == "random" else cruising_genomes(cfg.ga.population)
     settings = trial_settings(cfg)
+    times, steps = [], []
     for g in range(generations + 1):
-        t = time.perf_counter()
+        t0 = time.perf_counter()
         envs = draw_environments(cfg, g)
+        engine = TrialEngine(envs, settings, cfg.camera)
+        t1 = time.perf_counter()
         if start == "full":
-            envs = [Environment(e.scene, straight_road(60), 0.0, e.noise_seed) for e in envs]
-        res = TrialEngine(envs, settings, cfg.camera).run(pop)
-        fitness = res.individual_fitness()
+            engine = TrialEngine([Environment(e.scene, straight_road(FULL_LENGTH_TILES), 0.0, e.noise_seed) for e in envs], settings, cfg.camera)
+        t2 = time.perf_counter()
+        res = engine.run(pop)
+        new_pop = next_generation(rng_for(cfg, 2, g), pop, res.individual_fitness(), cfg.ga)
         if start == "random":
-            pop = next_generation(rng_for(cfg, 2, g), pop, fitness, cfg.ga)
+            pop = new_pop
+        elif not (res.steps == cfg.trial.max_steps).all():
+            raise AssertionError("a full-length trial ended early")
         if g:  # generation 0 may include compilation
-            times.append(time.perf_counter() - t)
+            times.append((t1 - t0) + (time.perf_counter() - t2))
             steps.append(int(res.steps.sum()))
     return {"median_s": float(np.median(times)), "min_s": float(np.min(times)), "mean_steps": float(np.mean(steps))}
 
