@@ -42,8 +42,3 @@ def uniform_at_numpy(seed, counter):
         z = (z ^ (z >> np.uint64(27))) * _M2
         z = z ^ (z >> np.uint64(31))
     return (z >> np.uint64(11)).astype(np.float64) * _TO_UNIT
-
-
-def derive_seed(*keys: int) -> int:
-    """A 63-bit seed from a path of integers, via ``SeedSequence`` (independent streams)."""
-    return int(np.random.SeedSequence(list(keys)).generate_state(1, dtype=np.uint64)[0] >> np.uint64(1))

@@ -15,7 +15,6 @@ from pathlib import Path
 
 import numpy as np
 
-from roadevo.analysis import figures
 from roadevo.analysis.plots import fitness_curves_figure
 from roadevo.errors import OutputError, RunDirError
 from roadevo.evaluation.agents import load_agent, run_config, run_label

@@ -31,6 +31,7 @@ a background, and each frame restores it and redraws only the artists that chang
 
 from __future__ import annotations
 
+import importlib.util
 import math
 import time
 from dataclasses import dataclass
@@ -680,7 +681,9 @@ def write_video(record: TrialRecord, path: str | Path, every: int = 1, fps: floa
     if fmt == "mp4":
         try:
             import imageio.v2 as iio
-            import imageio_ffmpeg  # noqa: F401  (the plugin that writes mp4)
+
+            if importlib.util.find_spec("imageio_ffmpeg") is None:  # the plugin that writes mp4
+                raise ImportError("imageio-ffmpeg")
         except ImportError:
             from roadevo.errors import OptionalDependencyError
 

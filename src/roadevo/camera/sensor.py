@@ -23,7 +23,7 @@ from functools import lru_cache
 import numba
 import numpy as np
 
-from roadevo._jit import njit_inline, njit_parallel, njit_serial
+from roadevo._jit import njit_inline, njit_parallel
 from roadevo.camera.camera import Camera, pixel_geometry
 from roadevo.scene.sampling import sky_sample
 from roadevo.scene.sky import Sky

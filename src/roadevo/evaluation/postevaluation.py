@@ -32,7 +32,7 @@ from roadevo.evaluation.agents import Agent, load_agent, run_config, run_label, 
 from roadevo.evolution.engine import Environment, TrialEngine, TrialSettings
 from roadevo.evolution.run import BEST_GENOMES_FILE, load_best_genomes, read_generations, trial_settings
 from roadevo.scene.road import Road, bend_road, random_road, straight_road
-from roadevo.scene.scenes import Scene, colour_scene, texture_scene
+from roadevo.scene.scenes import colour_scene, texture_scene
 from roadevo.scene.texture import TEXTURE_NAMES
 
 DEFAULT_SUITE_SEED = 2013

@@ -22,7 +22,7 @@ import numpy as np
 from roadevo._jit import njit_parallel, njit_serial
 from roadevo._random import uniform_at
 from roadevo.camera.camera import Camera
-from roadevo.camera.sensor import PRESETS, FastSensor, SensorPreset, build_sensor_maps, sense_one
+from roadevo.camera.sensor import PRESETS, FastSensor, build_sensor_maps, sense_one
 from roadevo.controller.ctrnn import GeneRanges, N_GENES, N_HIDDEN, N_INPUTS, N_OUTPUTS, decode_batch
 from roadevo.evolution.fitness import NONFINITE_TRIAL_FITNESS, FitnessParams, trial_fitness_jit, wheel_term_jit
 from roadevo.robot.kinematics import RobotParams, differential_drive_jit

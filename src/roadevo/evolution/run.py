@@ -22,7 +22,6 @@ from typing import Callable
 import numba
 import numpy as np
 
-from roadevo._random import derive_seed
 from roadevo.config import ExperimentConfig, config_to_toml, load_config
 from roadevo.controller.ctrnn import N_GENES
 from roadevo.errors import RunDirError
