@@ -50,3 +50,14 @@ def test_unreadable_and_malformed_files(tmp_path):
     bad.write_text("seed = = 3")
     with pytest.raises(ConfigError, match="bad.toml.*TOML"):
         load_config(bad)
+
+
+def test_every_config_field_is_documented_and_docs_are_current():
+    from pathlib import Path
+
+    from roadevo.config import config_markdown, field_docs
+
+    missing = [key for key, _, _, doc in field_docs(ExperimentConfig) if not doc]
+    assert not missing, f"fields without a docstring: {missing}"
+    doc = Path(__file__).resolve().parents[1] / "docs" / "configuration.md"
+    assert doc.read_text() == config_markdown(), "regenerate: python -m roadevo.config > docs/configuration.md"

@@ -18,14 +18,13 @@ def register(sub) -> None:
             "The run directory receives config.toml, generations.csv, best_genomes.npy and a checkpoint "
             "written atomically every run.checkpoint_seconds; --resume continues a killed run exactly."
         ),
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     p.add_argument("--config", type=Path, help="TOML file overriding any part of the default config (see docs/configuration.md)")
-    p.add_argument("--generations", type=int, help="number of generations (overrides the config)")
-    p.add_argument("--seed", type=int, help="master seed (overrides the config)")
+    p.add_argument("--generations", type=int, help="number of generations (overrides the config; default 2000)")
+    p.add_argument("--seed", type=int, help="master seed (overrides the config; default 1)")
     p.add_argument("--out", type=Path, help="run directory (default: runs/seed-SEED)")
     p.add_argument("--resume", action="store_true", help="continue the run in --out from its last checkpoint")
-    p.add_argument("--runs", type=int, default=1, help="independent runs with seeds SEED, SEED+1, ... (two at a time), each in OUT/seed-S; with --resume, --seed names the set's first seed")
+    p.add_argument("--runs", type=int, default=1, help="independent runs with seeds SEED, SEED+1, ... (two at a time), each in OUT/seed-S (default 1); with --resume, --seed names the set's first seed")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--print-config", action="store_true", help="print the resolved config as TOML and exit")
     p.set_defaults(func=run)

@@ -14,9 +14,9 @@ def add_environment_args(p: argparse.ArgumentParser) -> None:
     g = p.add_mutually_exclusive_group()
     g.add_argument("--road-seed", type=int, help="seed of an evolution-style random road (20 tiles, ±20°, first bend left); default 0")
     g.add_argument("--road", help="road JSON file (see `roadevo road`)")
-    p.add_argument("--heading", type=float, default=0.0, help="start heading in degrees relative to the first tile")
-    p.add_argument("--steps", type=int, default=180, help="maximum number of 0.2 s steps")
-    p.add_argument("--noise-seed", type=int, default=0, help="seed of the noise channel's draws")
+    p.add_argument("--heading", type=float, default=0.0, help="start heading in degrees relative to the first tile (default 0)")
+    p.add_argument("--steps", type=int, default=180, help="maximum number of 0.2 s steps (default 180, the paper's trial)")
+    p.add_argument("--noise-seed", type=int, default=0, help="seed of the noise channel's draws (default 0)")
 
 
 def add_agent_args(p: argparse.ArgumentParser) -> None:
@@ -29,7 +29,6 @@ def register(sub) -> None:
         "replay",
         help="run one agent on one environment and print the outcome",
         description="Run one agent on one environment with the evolution engine and print the fitness terms and outcome.",
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     add_agent_args(p)
     add_environment_args(p)
