@@ -129,7 +129,7 @@ def colour_weights_figure(agent: Agent, path: str | Path, road_seed: int = 0, he
     means = []
     for ax, s in zip(axes, scenes):
         scene = make_scene(s, None, None, cfg.environments.texture_seed)
-        summary, trace = replay(agent.genome, scene, road, heading_deg, steps, noise_seed, settings)
+        summary, trace = replay(agent.genome, scene, road, heading_deg, steps, noise_seed, settings, cfg.camera)
         t = trace[:, COL["t"]]
         weights = trace[:, COL["alpha"] : COL["alpha"] + 3]
         means.append(np.nanmean(weights, axis=0))

@@ -146,14 +146,16 @@ def raw_grids(scene: Scene, road: Road, poses: np.ndarray, settings: TrialSettin
 
 
 def record_trial(genome, scene: Scene, road: Road, heading_deg: float = 0.0, steps: int = 180, noise_seed: int = 0,
-                 settings: TrialSettings = TrialSettings(), label: str = "", road_name: str = "") -> TrialRecord:
-    """Run the trial with :func:`replay` and gather what the frames show."""
+                 settings: TrialSettings = TrialSettings(), label: str = "", road_name: str = "",
+                 camera: Camera = Camera()) -> TrialRecord:
+    """Run the trial with :func:`replay` (with the run's camera) and gather what the frames show."""
     from roadevo.evaluation.replay import replay
 
-    summary, trace = replay(genome, scene, road, heading_deg, steps, noise_seed, settings)
+    summary, trace = replay(genome, scene, road, heading_deg, steps, noise_seed, settings, camera)
     poses = sensing_poses(trace, road, heading_deg)
-    return TrialRecord(scene, road, summary, trace, poses, raw_grids(scene, road, poses, settings),
-                       running_fitness(trace, road, settings), settings, float(heading_deg), int(noise_seed), label, road_name)
+    return TrialRecord(scene, road, summary, trace, poses, raw_grids(scene, road, poses, settings, camera),
+                       running_fitness(trace, road, settings), settings, float(heading_deg), int(noise_seed), label, road_name,
+                       camera)
 
 
 def frame_steps(n_steps: int, every: int = 1) -> np.ndarray:

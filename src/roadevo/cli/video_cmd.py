@@ -70,7 +70,7 @@ def run(args) -> int:
     scene, road = environment_from_args(args, cfg)
     road_name = Path(args.road).name if args.road else f"seed {0 if args.road_seed is None else args.road_seed}"
     record = record_trial(agent.genome, scene, road, args.heading, args.steps, args.noise_seed, trial_settings(cfg),
-                          agent.label, road_name)
+                          agent.label, road_name, cfg.camera)
     if args.trace:
         write_trace(args.trace, record.trace)
     info = write_video(record, out, args.every, args.fps, args.dpi, progress=not args.quiet,
