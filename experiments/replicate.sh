@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The replication in docs/results.md, as it was run (2 cores; about an hour in all).
+# The replication in docs/results.md, as it was run (2 cores; about 70 minutes in all).
 # Every number in docs/results.md comes from the files these commands write.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -16,13 +16,14 @@ NUMBA_NUM_THREADS=1 roadevo evolve --config experiments/fixed-colour.toml --seed
 wait
 #    Four more seeds of the paper's config, two at a time (roadevo's own multi-run mode).
 roadevo evolve --runs 4 --seed 3 --out "$OUT" --quiet
+roadevo evolve --runs 4 --seed 7 --out "$OUT" --quiet
 
 # 2. Post-evaluation (docs/postevaluation.md), into results/ (committed as docs/results/).
-roadevo test1 "$OUT"/seed-{1,2,3,4,5,6} --top 100 --out results/test1 --quiet
+roadevo test1 "$OUT"/seed-{1,2,3,4,5,6,7,8,9,10} --top 100 --out results/test1 --quiet
 roadevo test1 "$OUT/fixed-seed-1" --top 100 --out results/test1-fixed --quiet
 roadevo test2 "$OUT/seed-6" "$OUT/seed-1" --out results/test2 --quiet
 for p in fast standard precise; do
   roadevo test1 "$OUT/seed-6" --top 10 --sensor-preset "$p" --out "results/presets/$p" --quiet
 done
-roadevo report "$OUT"/seed-{1,2,3,4,5,6} "$OUT/fixed-seed-1" --test1 results/test1 --test2 results/test2 --out results/report.md --quiet
+roadevo report "$OUT"/seed-{1,2,3,4,5,6,7,8,9,10} "$OUT/fixed-seed-1" --test1 results/test1 --test2 results/test2 --out results/report.md --quiet
 roadevo plot "$OUT/seed-6" "$OUT/seed-1" "$OUT/seed-2" "$OUT/fixed-seed-1" --out results/plots
