@@ -1,0 +1,34 @@
+"""A hand-written steering rule through roadevo's own sensor (docs/results.md, "why").
+
+Steer towards the side of the 5x5 grid whose green is brighter (rows 1-3, left two columns
+against right two), at 0.7 of full speed, on 12 seeded evolution-style roads in colour
+scene 3 (green: H on the road). It shows the grid carries what a road follower needs.
+
+    python experiments/hand_steering.py
+"""
+
+import numpy as np
+
+from roadevo.envs.gymnasium_env import RoadFollowingEnv
+
+
+def main(episodes: int = 12, steps: int = 400) -> int:
+    env = RoadFollowingEnv(max_steps=steps)
+    stayed = 0
+    for ep in range(episodes):
+        obs, info = env.reset(seed=ep, options={"scene": 3, "heading_deg": 0.0})
+        done, ret, terminated = False, 0.0, False
+        while not done:
+            green = obs[:, 1].reshape(5, 5)
+            turn = np.clip((green[1:4, 0:2].mean() - green[1:4, 3:5].mean()) * 8, -0.6, 0.6)
+            obs, reward, terminated, truncated, info = env.step([0.7 - turn, 0.7 + turn])
+            ret += reward
+            done = terminated or truncated
+        stayed += not terminated
+        print(f"road {ep}: {info['steps']} steps, tile {info['tile']}, {'left the road' if terminated else 'stayed on'}, return {ret:.0f}")
+    print(f"stayed on {stayed} of {episodes} roads")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
