@@ -22,6 +22,7 @@ from roadevo.evolution.ga import initial_population, next_generation
 from roadevo.evolution.run import draw_environments, rng_for, trial_settings
 from roadevo.scene.road import straight_road
 from roadevo.scene.scenes import colour_scene
+from roadevo.scene.world_map import MapBuffer
 
 
 def cruising_genomes(n: int, seed: int = 0) -> np.ndarray:
@@ -102,11 +103,12 @@ def generation_seconds(generations: int = 8, cfg: ExperimentConfig = ExperimentC
     """
     pop = initial_population(rng_for(cfg, 0, 0), cfg.ga, ctrnn.N_GENES) if start == "random" else cruising_genomes(cfg.ga.population)
     settings = trial_settings(cfg)
+    map_buffer = MapBuffer()  # as roadevo.evolution.run.evolve does
     times, steps = [], []
     for g in range(generations + 1):
         t0 = time.perf_counter()
         envs = draw_environments(cfg, g)
-        engine = TrialEngine(envs, settings, cfg.camera)
+        engine = TrialEngine(envs, settings, cfg.camera, map_buffer)
         t1 = time.perf_counter()
         if start == "full":
             engine = TrialEngine([Environment(e.scene, straight_road(FULL_LENGTH_TILES), 0.0, e.noise_seed) for e in envs], settings, cfg.camera)

@@ -24,11 +24,11 @@ def poses_near_road(road, rng, n):
     return np.column_stack([xy, direction + np.radians(rng.uniform(-45, 45, n))])
 
 
-def sensor_errors(scenes, poses_per_scene, seed):
+def sensor_errors(scenes, poses_per_scene, seed, preset="standard"):
     """|fast - reference| (poses, 25, 3) over all scenes, two roads each."""
     rng = np.random.default_rng(seed)
     worlds = [(scene, random_road(rng, 20, 20.0, first)) for scene in scenes for first in ("left", "right")]
-    sensor = FastSensor(build_sensor_maps(worlds), [scene.sky for scene, _ in worlds])
+    sensor = FastSensor(build_sensor_maps(worlds, preset=preset), [scene.sky for scene, _ in worlds], preset=preset)
     errors = []
     for e, (scene, road) in enumerate(worlds):
         poses = poses_near_road(road, rng, poses_per_scene // 2)
@@ -43,25 +43,26 @@ def test_fidelity_contract_in_the_colour_scenes():
     assert err.mean() <= MEAN_LIMIT and err.max() <= MAX_LIMIT, f"mean {err.mean():.5f}, max {err.max():.4f}"
 
 
-@pytest.fixture(scope="module")
-def texture_errors():
-    return sensor_errors([texture_scene("grass", "sand"), texture_scene("asphalt1", "asphalt2")], 30, seed=4)
+TEXTURE_PAIRS = [("grass", "sand"), ("asphalt1", "asphalt2"), ("asphalt3", "grass")]
+"""The pairs with the largest errors in benchmarks/fidelity.py (grass carries the most grain)."""
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="known gap: with the Test II textures the 'standard' fast sensor misses the contract "
-    "(benchmarks/fidelity.py, 500 poses per scene: mean 0.0014-0.0022, max up to 0.025)",
-)
-def test_fidelity_contract_in_texture_scenes(texture_errors):
-    err = texture_errors
+def test_precise_preset_meets_the_contract_in_texture_scenes():
+    err = sensor_errors([texture_scene(r, g) for r, g in TEXTURE_PAIRS], 30, seed=4, preset="precise")
+    assert err.shape == (90, 25, 3)
     assert err.mean() <= MEAN_LIMIT and err.max() <= MAX_LIMIT, f"mean {err.mean():.5f}, max {err.max():.4f}"
 
 
-def test_texture_scenes_stay_close_to_the_renderer(texture_errors):
-    # Holds the present level (mean 0.0019, max 0.018 on this sample) while the contract
-    # above is not met, so that a regression does not hide behind the expected failure.
-    err = texture_errors
+def test_precise_preset_meets_the_contract_in_the_colour_scenes():
+    err = sensor_errors([colour_scene(k) for k in (1, 2, 3)], 30, seed=5, preset="precise")
+    assert err.mean() <= MEAN_LIMIT and err.max() <= MAX_LIMIT, f"mean {err.mean():.5f}, max {err.max():.4f}"
+
+
+def test_standard_preset_stays_close_in_texture_scenes():
+    # 'standard' is evolution's sensor, made for the colour scenes: with the Test II textures it
+    # misses the contract (benchmarks/fidelity.py: mean up to 0.0019), which is why Test II uses
+    # 'precise'. This holds its present level so that a regression cannot go unnoticed.
+    err = sensor_errors([texture_scene(r, g) for r, g in TEXTURE_PAIRS], 30, seed=4)
     assert err.mean() <= 0.0025 and err.max() <= 0.03, f"mean {err.mean():.5f}, max {err.max():.4f}"
 
 

@@ -115,6 +115,28 @@ def _np_bilinear(tex, fr, fc, wrap):
     return (1 - tr) * ((1 - tc) * t[r0, c0] + tc * t[r0, c1]) + tr * ((1 - tc) * t[r1, c0] + tc * t[r1, c1])
 
 
+def ground_colour_numpy(scene: Scene, road: Road, wx, wy) -> np.ndarray:
+    """RGB (n, 3) of the ground plane at world points (wx, wy): the ground texture, then each
+    tile covering the point blended 'over' it in drawing order (back to front)."""
+    wx = np.asarray(wx, float).ravel()
+    wy = np.asarray(wy, float).ravel()
+    g = scene.ground
+    n_g = g.rgba.shape[0]
+    rgb = _np_bilinear(g.rgba[..., :3], wy / g.size_m * n_g - 0.5, wx / g.size_m * g.rgba.shape[1] - 0.5, wrap=True)
+    tex = scene.road.rgba
+    size = road.tile_size
+    for (cx, cy), h in zip(road.centres, road.headings):
+        u = math.cos(h) * (wx - cx) + math.sin(h) * (wy - cy)
+        v = -math.sin(h) * (wx - cx) + math.cos(h) * (wy - cy)
+        inside = (np.abs(u) <= size / 2) & (np.abs(v) <= size / 2)
+        if not inside.any():
+            continue
+        sample = _np_bilinear(tex, (v[inside] / size + 0.5) * tex.shape[0] - 0.5, (u[inside] / size + 0.5) * tex.shape[1] - 0.5, wrap=False)
+        a = sample[:, 3:4]
+        rgb[inside] = a * sample[:, :3] + (1 - a) * rgb[inside]
+    return rgb
+
+
 def render_pixels_numpy(scene: Scene, road: Road, pose, rows, cols, camera: Camera = Camera()) -> np.ndarray:
     """RGB (n, 3) of the given pixels, recomputed from the camera model in NumPy: the ray, its
     hit on the ground, the ground texture, each covering tile composited in order, or the sky."""
@@ -126,20 +148,7 @@ def render_pixels_numpy(scene: Scene, road: Road, pose, rows, cols, camera: Came
     c, s = math.cos(hd), math.sin(hd)
     wx = x0 + c * gx - s * gy
     wy = y0 + s * gx + c * gy
-    g = scene.ground
-    n_g = g.rgba.shape[0]
-    rgb = _np_bilinear(g.rgba[..., :3], wy / g.size_m * n_g - 0.5, wx / g.size_m * g.rgba.shape[1] - 0.5, wrap=True)
-    tex = scene.road.rgba
-    size = road.tile_size
-    for (cx, cy), h in zip(road.centres, road.headings):
-        u = math.cos(h) * (wx - cx) + math.sin(h) * (wy - cy)
-        v = -math.sin(h) * (wx - cx) + math.cos(h) * (wy - cy)
-        inside = (np.abs(u) <= size / 2) & (np.abs(v) <= size / 2) & ~sky
-        if not inside.any():
-            continue
-        sample = _np_bilinear(tex, (v[inside] / size + 0.5) * tex.shape[0] - 0.5, (u[inside] / size + 0.5) * tex.shape[1] - 0.5, wrap=False)
-        a = sample[:, 3:4]
-        rgb[inside] = a * sample[:, :3] + (1 - a) * rgb[inside]
+    rgb = ground_colour_numpy(scene, road, wx, wy)
     if sky.any():
         world_rays = rays_robot[sky]
         az = hd + np.arctan2(world_rays[:, 1], world_rays[:, 0])

@@ -27,7 +27,7 @@ from roadevo._jit import njit_inline, njit_parallel
 from roadevo.camera.camera import Camera, pixel_geometry
 from roadevo.scene.sampling import sky_sample
 from roadevo.scene.sky import Sky
-from roadevo.scene.world_map import GROUND_MAP_TEXELS, N_LEVELS, WorldMaps, build_world_maps, map_bilinear_numpy, map_bilinear_slow
+from roadevo.scene.world_map import GROUND_MAP_TEXELS, N_LEVELS, MapBuffer, WorldMaps, build_world_maps, map_bilinear_numpy, map_bilinear_slow
 
 
 @dataclass(frozen=True)
@@ -42,20 +42,26 @@ class SensorPreset:
     """Added to log2(footprint / texel) before rounding to a mip level, per grid row."""
     max_band_rows: int = 40
     """No stratum spans more pixel rows than this."""
+    map_supersample: int = 1
+    """Samples per side of each level-0 world-map texel (1: one at its centre); see
+    :func:`roadevo.scene.world_map.build_world_maps`."""
 
 
 PRESETS = {
-    "precise": SensorPreset(lateral_splits=(2, 3, 3, 4, 4), depth_ratio=(1.0,) * 5, level_bias=(-1.0, -1.0, -1.0, -0.5, -0.5)),
+    "precise": SensorPreset(lateral_splits=(4, 6, 6, 6, 6), depth_ratio=(1.0, 1.0, 0.5, 0.5, 0.5),
+                            level_bias=(-1.5, -0.5, -0.5, -0.5, -0.5), map_supersample=2),
     "standard": SensorPreset(lateral_splits=(2, 2, 3, 3, 3), depth_ratio=(1.0,) * 5, level_bias=(-1.0, -1.0, -1.0, -0.5, -0.5)),
     "fast": SensorPreset(lateral_splits=(2, 2, 2, 2, 3), depth_ratio=(2.0, 2.0, 1.0, 1.0, 1.0), level_bias=(-1.0,) * 5),
 }
-"""Named fidelity presets (``benchmarks/fidelity.py`` measures each). ``standard``, the
-evolution default, meets the fidelity contract in the three colour scenes; ``precise``
-comes closest in the Test II texture scenes, whose fine grain the strata cannot fully
-average (docs/performance.md has the numbers). The two top grid rows see far, slowly
-varying ground and need fewer strata across than the near rows. A level sharper than the
-footprint (bias -1) measured better than the matching one far away, where road edges
-dominate; near the robot, where texture grain dominates, half a level less sharp is best."""
+"""Named fidelity presets (``benchmarks/fidelity.py`` measures each; docs/performance.md has
+the numbers). ``standard`` (460 strata), the evolution default, meets the fidelity contract in
+the three colour scenes evolution sees. ``precise`` (about 2,500 strata, a map supersampled
+2 × 2) meets it in the Test II texture scenes too, whose grain needs strata half as deep near
+the robot and six across every near cell; Test II uses it by default. The error of a cell
+falls roughly as the inverse square root of its strata, and a sub-texel map removes the
+largest single errors, made by tile edges and the side fade crossing a near cell. A level
+sharper than the footprint measured better far away, where road edges and the far clip
+dominate; near the robot, where texture grain dominates, half a level sharper is best."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -274,11 +280,11 @@ def _sense_batch(texels, road_table, ground_table, texel_m, world, poses, kx, ky
                   kx, ky, kw, kcell, level_start, texel_m[e], sky_tabs[sky_of_world[e]], out[i])
 
 
-def build_sensor_maps(worlds, camera: Camera = Camera(), preset: SensorPreset | str = "standard") -> WorldMaps:
-    """World maps sized for the strata of this camera and preset."""
+def build_sensor_maps(worlds, camera: Camera = Camera(), preset: SensorPreset | str = "standard", buffer: MapBuffer | None = None) -> WorldMaps:
+    """World maps sized for the strata of this camera and preset (into ``buffer`` if given)."""
     preset = PRESETS[preset] if isinstance(preset, str) else preset
     texel = worlds[0][0].ground.size_m / GROUND_MAP_TEXELS
-    return build_world_maps(worlds, sensor_geometry(camera, preset, texel).level_reach())
+    return build_world_maps(worlds, sensor_geometry(camera, preset, texel).level_reach(), preset.map_supersample, buffer)
 
 
 class FastSensor:

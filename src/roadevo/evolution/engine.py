@@ -28,6 +28,7 @@ from roadevo.evolution.fitness import NONFINITE_TRIAL_FITNESS, FitnessParams, tr
 from roadevo.robot.kinematics import RobotParams, differential_drive_jit
 from roadevo.scene.road import ON_ROAD_RADIUS_M, Road
 from roadevo.scene.scenes import Scene
+from roadevo.scene.world_map import MapBuffer
 
 TRACE_COLUMNS = ("t", "x", "y", "heading", "s_left", "s_right", "alpha", "beta", "gamma", "on_road", "tile") + tuple(
     f"sensor_{i}" for i in range(N_INPUTS)
@@ -246,9 +247,14 @@ def _run_trials(params, genome_of, env_of, starts, noise_seeds, noise_channels, 
 
 
 class TrialEngine:
-    """Runs genomes on a fixed list of environments (their world maps are built once)."""
+    """Runs genomes on a fixed list of environments (their world maps are built once).
 
-    def __init__(self, environments: list[Environment], settings: TrialSettings = TrialSettings(), camera: Camera = Camera()):
+    ``map_buffer``: build the maps into this reusable storage (an evolution passes the same
+    one every generation); the engine is then valid until the buffer's next use.
+    """
+
+    def __init__(self, environments: list[Environment], settings: TrialSettings = TrialSettings(), camera: Camera = Camera(),
+                 map_buffer: MapBuffer | None = None):
         if not environments:
             raise ValueError("a TrialEngine needs at least one environment")
         if settings.perception not in PERCEPTION_MODES:
@@ -266,7 +272,8 @@ class TrialEngine:
                 world_index[key] = len(worlds)
                 worlds.append((env.scene, env.road))
         self._world_of_env = np.array([world_index[(id(env.scene), id(env.road))] for env in self.environments], np.int64)
-        self.sensor = FastSensor(build_sensor_maps(worlds, camera, settings.sensor_preset), [scene.sky for scene, _ in worlds], camera, settings.sensor_preset)
+        maps = build_sensor_maps(worlds, camera, settings.sensor_preset, map_buffer)
+        self.sensor = FastSensor(maps, [scene.sky for scene, _ in worlds], camera, settings.sensor_preset)
         roads = [env.road for env in self.environments]
         self._centres = np.concatenate([r.centres for r in roads])
         self._tile_start = np.concatenate([[0], np.cumsum([r.n_tiles for r in roads])]).astype(np.int64)

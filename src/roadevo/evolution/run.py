@@ -29,6 +29,7 @@ from roadevo.evolution.engine import Environment, TrialEngine, TrialSettings
 from roadevo.evolution.ga import initial_population, next_generation, rank
 from roadevo.scene.road import random_road
 from roadevo.scene.scenes import colour_scene
+from roadevo.scene.world_map import MapBuffer
 
 STREAM_INITIAL, STREAM_ENVIRONMENTS, STREAM_BREEDING = 0, 1, 2
 
@@ -82,10 +83,11 @@ def record_columns(cfg: ExperimentConfig) -> list[str]:
     return cols
 
 
-def run_generation(cfg: ExperimentConfig, generation: int, population: np.ndarray, camera=None):
-    """Evaluate ``population`` on the generation's environments: (individual fitness, results, environments)."""
+def run_generation(cfg: ExperimentConfig, generation: int, population: np.ndarray, map_buffer: MapBuffer | None = None):
+    """Evaluate ``population`` on the generation's environments: (individual fitness, results, environments).
+    ``map_buffer``: reusable storage for the generation's world maps (see :class:`MapBuffer`)."""
     envs = draw_environments(cfg, generation)
-    engine = TrialEngine(envs, trial_settings(cfg), cfg.camera)
+    engine = TrialEngine(envs, trial_settings(cfg), cfg.camera, map_buffer)
     results = engine.run(population)
     return results.individual_fitness(), results, envs
 
@@ -182,10 +184,11 @@ def evolve(cfg: ExperimentConfig | None, out: str | Path, resume: bool = False, 
         numba.set_num_threads(min(cfg.run.threads, numba.config.NUMBA_NUM_THREADS))
     last_save = time.monotonic()
     scene_ids = list(cfg.environments.scenes)
+    map_buffer = MapBuffer()  # one generation's maps at a time: each build reuses the last one's memory
     while state.next_generation < cfg.generations:
         g = state.next_generation
         t0 = time.perf_counter()
-        fitness, results, envs = run_generation(cfg, g, state.population)
+        fitness, results, envs = run_generation(cfg, g, state.population, map_buffer)
         order = rank(fitness)
         best = int(order[0])
         finite = fitness[np.isfinite(fitness)]

@@ -83,6 +83,7 @@ def default_level_reach(texel_m: float) -> np.ndarray:
     return 1.0 + 48 * texel_m * 2.0 ** np.arange(N_LEVELS)
 
 
+@lru_cache(maxsize=128)
 def _road_texture_at_map_resolution(road: Texture, texel_m: float) -> np.ndarray:
     """The road texture box-filtered (with premultiplied alpha) down to about the map's texel
     size, as a mip level would be: one sample per map texel then sees every texel of it."""
@@ -95,7 +96,9 @@ def _road_texture_at_map_resolution(road: Texture, texel_m: float) -> np.ndarray
     premult = (rgba[..., :3] * rgba[..., 3:]).reshape(h, factor, w, factor, 3).mean(axis=(1, 3))
     with np.errstate(invalid="ignore", divide="ignore"):
         rgb = np.where(alpha[..., None] > 0, premult / alpha[..., None], rgba[..., :3].reshape(h, factor, w, factor, 3).mean(axis=(1, 3)))
-    return np.ascontiguousarray(np.dstack([rgb, alpha]), dtype=np.float32)
+    out = np.ascontiguousarray(np.dstack([rgb, alpha]), dtype=np.float32)
+    out.setflags(write=False)  # cached and shared by every map built from this texture
+    return out
 
 
 def road_map_box(road: Road, texel_m: float, level: int, reach_m: float, block: int = GROUND_MAP_TEXELS):
@@ -113,9 +116,13 @@ def road_map_box(road: Road, texel_m: float, level: int, reach_m: float, block: 
 
 
 @njit_serial
-def _fill_road_level0(out, row0, col0, texel_m, ground0, road_tex, tile_size, centres, cos_h, sin_h):
+def _fill_road_level0(out, row0, col0, texel_m, ground0, road_tex, tile_size, centres, cos_h, sin_h, supersample):
     """Level 0 of a road map: the tiles composited over the ground pyramid's level 0 (an exact
-    box mean), sampled at texel centres from a road texture already filtered to map resolution."""
+    box mean). With ``supersample`` 1, one sample at each texel centre of a road texture already
+    filtered to map resolution; with ``supersample`` s, the mean of s × s samples per texel of the
+    full-resolution road texture, which places tile edges and the noisy side fade to a sub-texel.
+    (Sub-sample offsets (k + 0.5) / s are exact binary fractions, so s = 1 keeps the bits of the
+    single-sample map.)"""
     rows, cols = out.shape[0], out.shape[1]
     n = ground0.shape[0]
     n_all = centres.shape[0]
@@ -125,23 +132,28 @@ def _fill_road_level0(out, row0, col0, texel_m, ground0, road_tex, tile_size, ce
     cand = np.empty(n_all, np.int64)
     rgb = np.empty(3)
     tmp = np.empty(4)
+    ss = supersample
+    share = 1.0 / (ss * ss)
+    out[:] = 0.0
     for i in range(rows):
-        y = (row0 + i + 0.5) * texel_m
-        xa = (col0 + 0.5) * texel_m
-        xb = (col0 + cols - 0.5) * texel_m
-        n_row = tile_column_intervals(centres, cos_h, sin_h, tile_size, xa, y, xb, y, float(cols - 1), 0, tiles, lo, hi)
         gi = (row0 + i) & (n - 1)
-        for j in range(cols):
-            gj = (col0 + j) & (n - 1)
-            n_c = candidates_at(j, tiles, lo, hi, n_row, cand) if n_row else 0
-            if n_c == 0:
-                for k in range(3):
-                    out[i, j, k] = ground0[gi, gj, k]
-            else:
-                x = (col0 + j + 0.5) * texel_m
-                transmit = composite_tiles(road_tex, tile_size, centres, cos_h, sin_h, cand, n_c, x, y, rgb, tmp)
-                for k in range(3):
-                    out[i, j, k] = rgb[k] + transmit * ground0[gi, gj, k]
+        for si in range(ss):
+            y = (row0 + i + (si + 0.5) / ss) * texel_m
+            xa = (col0 + 0.5 / ss) * texel_m
+            xb = (col0 + cols - 0.5 / ss) * texel_m
+            n_row = tile_column_intervals(centres, cos_h, sin_h, tile_size, xa, y, xb, y, float(cols * ss - 1), 0, tiles, lo, hi)
+            for j in range(cols):
+                gj = (col0 + j) & (n - 1)
+                for sj in range(ss):
+                    n_c = candidates_at(j * ss + sj, tiles, lo, hi, n_row, cand) if n_row else 0
+                    if n_c == 0:
+                        for k in range(3):
+                            out[i, j, k] += share * ground0[gi, gj, k]
+                    else:
+                        x = (col0 + j + (sj + 0.5) / ss) * texel_m
+                        transmit = composite_tiles(road_tex, tile_size, centres, cos_h, sin_h, cand, n_c, x, y, rgb, tmp)
+                        for k in range(3):
+                            out[i, j, k] += share * (rgb[k] + transmit * ground0[gi, gj, k])
 
 
 @njit_serial
@@ -163,14 +175,14 @@ def _next_level(src, src_r0, src_c0, ground, dst, dst_r0, dst_c0):
 
 
 @njit_parallel
-def _build_maps(texels, road_table, texel_m, ground_table, road_texes, road_tex_index, tile_sizes, centres_all, cos_all, sin_all, tile_start):
+def _build_maps(texels, road_table, texel_m, ground_table, road_texes, road_tex_index, tile_sizes, centres_all, cos_all, sin_all, tile_start, supersample):
     for e in numba.prange(road_table.shape[0]):
         off, rows, cols, r0, c0 = road_table[e, 0]
         g_off, g_n = ground_table[e, 0]
         ground0 = texels[g_off : g_off + g_n * g_n * 3].reshape((g_n, g_n, 3))
         level0 = texels[off : off + rows * cols * 3].reshape((rows, cols, 3))
         a, b = tile_start[e], tile_start[e + 1]
-        _fill_road_level0(level0, r0, c0, texel_m[e], ground0, road_texes[road_tex_index[e]], tile_sizes[e], centres_all[a:b], cos_all[a:b], sin_all[a:b])
+        _fill_road_level0(level0, r0, c0, texel_m[e], ground0, road_texes[road_tex_index[e]], tile_sizes[e], centres_all[a:b], cos_all[a:b], sin_all[a:b], supersample)
         for L in range(1, road_table.shape[1]):
             o1, h1, w1, r1, c1 = road_table[e, L - 1]
             o2, h2, w2, r2, c2 = road_table[e, L]
@@ -180,12 +192,38 @@ def _build_maps(texels, road_table, texel_m, ground_table, road_texes, road_tex_
                         texels[o2 : o2 + h2 * w2 * 3].reshape((h2, w2, 3)), r2, c2)
 
 
-def build_world_maps(worlds: list[tuple[Scene, Road]], level_reach_m: np.ndarray | None = None) -> WorldMaps:
+class MapBuffer:
+    """Reusable storage for the texels of successive world maps.
+
+    An evolution builds new maps every generation; writing them into the same memory spares
+    the operating system from handing out (and zeroing) tens of megabytes of fresh pages each
+    time, which measured about 12 ms a generation and removed its slowest outliers. Maps built
+    into a buffer are valid until the next build into it: the caller owns that rule
+    (:func:`roadevo.evolution.run.evolve` builds one generation's maps at a time). Every texel
+    of a map is written by its build, so its contents never depend on what the buffer held.
+    """
+
+    def __init__(self):
+        self._data = np.empty(0, np.float32)
+
+    def take(self, size: int) -> np.ndarray:
+        """A float32 view of ``size`` elements, growing the storage (by 25 % headroom) if needed."""
+        if size > self._data.size:
+            self._data = np.empty(int(size * 1.25), np.float32)
+        return self._data[:size]
+
+
+def build_world_maps(worlds: list[tuple[Scene, Road]], level_reach_m: np.ndarray | None = None, supersample: int = 1,
+                     buffer: MapBuffer | None = None) -> WorldMaps:
     """Mip-mapped colour maps for each (scene, road), built in parallel over worlds.
 
     ``level_reach_m[L]``: how far beyond the tile centres level L must extend (see
     :func:`road_map_box`); the fast sensor supplies it, a generous default otherwise.
+    ``supersample``: samples per level-0 texel side (see :func:`_fill_road_level0`).
+    ``buffer``: where to put the texels (see :class:`MapBuffer`); fresh memory if None.
     """
+    if not (isinstance(supersample, int) and 1 <= supersample <= 8):
+        raise ValueError(f"supersample must be an integer in [1, 8], got {supersample!r}")
     if not worlds:
         raise ValueError("build_world_maps needs at least one world")
     n = len(worlds)
@@ -204,7 +242,7 @@ def build_world_maps(worlds: list[tuple[Scene, Road]], level_reach_m: np.ndarray
             pyramids.append(ground_pyramid(scene.ground))
         if id(scene.road) not in road_ids:
             road_ids[id(scene.road)] = len(road_texes)
-            road_texes.append(_road_texture_at_map_resolution(scene.road, scene.ground.size_m / GROUND_MAP_TEXELS))
+            road_texes.append(scene.road.rgba if supersample > 1 else _road_texture_at_map_resolution(scene.road, scene.ground.size_m / GROUND_MAP_TEXELS))
         road_tex_index[e] = road_ids[id(scene.road)]
     size = 0
     pyramid_tables = []
@@ -221,7 +259,7 @@ def build_world_maps(worlds: list[tuple[Scene, Road]], level_reach_m: np.ndarray
             r0, c0, rows, cols = road_map_box(road, texel_m[e], L, float(reach[L]))
             road_table[e, L] = (size, rows, cols, r0, c0)
             size += rows * cols * 3
-    texels = np.empty(size, np.float32)
+    texels = np.empty(size, np.float32) if buffer is None else buffer.take(size)
     for levels, table in zip(pyramids, pyramid_tables):
         for level, (offset, _) in zip(levels, table):
             texels[offset : offset + level.size] = level.ravel()
@@ -232,7 +270,7 @@ def build_world_maps(worlds: list[tuple[Scene, Road]], level_reach_m: np.ndarray
     tile_sizes = np.array([road.tile_size for _, road in worlds])
     _build_maps(
         texels, road_table, texel_m, ground_table, numba.typed.List(road_texes), road_tex_index,
-        tile_sizes, centres_all, np.cos(headings_all), np.sin(headings_all), tile_start,
+        tile_sizes, centres_all, np.cos(headings_all), np.sin(headings_all), tile_start, supersample,
     )
     return WorldMaps(texels, road_table, ground_table, texel_m)
 
