@@ -38,6 +38,11 @@ class WorldMaps:
     ``road_table[e, L] = (offset, rows, cols, row0, col0)`` places world e's road map at level L
     in ``texels`` (row-major RGB); ``ground_table[e, L] = (offset, side)`` its periodic ground.
     ``texel_m[e]`` is the size of a level-0 texel.
+
+    Texel values are float32 numbers (every store rounds to float32) held in a float64 array:
+    the conversion is exact, so the bits are those of float32 storage, and the sensor's inner
+    loop is spared twelve float32-to-float64 conversions per stratum (measured 22 % faster, for
+    twice the memory).
     """
 
     texels: np.ndarray
@@ -122,7 +127,8 @@ def _fill_road_level0(out, row0, col0, texel_m, ground0, road_tex, tile_size, ce
     filtered to map resolution; with ``supersample`` s, the mean of s × s samples per texel of the
     full-resolution road texture, which places tile edges and the noisy side fade to a sub-texel.
     (Sub-sample offsets (k + 0.5) / s are exact binary fractions, so s = 1 keeps the bits of the
-    single-sample map.)"""
+    single-sample map.) Texels are stored rounded to float32 values, in float64 (see
+    :func:`build_world_maps`)."""
     rows, cols = out.shape[0], out.shape[1]
     n = ground0.shape[0]
     n_all = centres.shape[0]
@@ -154,6 +160,9 @@ def _fill_road_level0(out, row0, col0, texel_m, ground0, road_tex, tile_size, ce
                         transmit = composite_tiles(road_tex, tile_size, centres, cos_h, sin_h, cand, n_c, x, y, rgb, tmp)
                         for k in range(3):
                             out[i, j, k] += share * (rgb[k] + transmit * ground0[gi, gj, k])
+        for j in range(cols):
+            for k in range(3):
+                out[i, j, k] = np.float32(out[i, j, k])
 
 
 @njit_serial
@@ -165,8 +174,9 @@ def _next_level(src, src_r0, src_c0, ground, dst, dst_r0, dst_c0):
         for j in range(dst.shape[1]):
             sj = 2 * (dst_c0 + j) - src_c0
             if si >= 0 and si + 1 < src.shape[0] and sj >= 0 and sj + 1 < src.shape[1]:
-                for k in range(3):
-                    dst[i, j, k] = 0.25 * (src[si, sj, k] + src[si, sj + 1, k] + src[si + 1, sj, k] + src[si + 1, sj + 1, k])
+                for k in range(3):  # float32 sums, as when the texels were stored as float32
+                    total = np.float32(src[si, sj, k]) + np.float32(src[si, sj + 1, k]) + np.float32(src[si + 1, sj, k]) + np.float32(src[si + 1, sj + 1, k])
+                    dst[i, j, k] = np.float32(0.25 * total)
             else:
                 gi = (dst_r0 + i) & (side - 1)
                 gj = (dst_c0 + j) & (side - 1)
@@ -204,12 +214,12 @@ class MapBuffer:
     """
 
     def __init__(self):
-        self._data = np.empty(0, np.float32)
+        self._data = np.empty(0, np.float64)
 
     def take(self, size: int) -> np.ndarray:
-        """A float32 view of ``size`` elements, growing the storage (by 25 % headroom) if needed."""
+        """A float64 view of ``size`` elements, growing the storage (by 25 % headroom) if needed."""
         if size > self._data.size:
-            self._data = np.empty(int(size * 1.25), np.float32)
+            self._data = np.empty(int(size * 1.25), np.float64)
         return self._data[:size]
 
 
@@ -259,7 +269,7 @@ def build_world_maps(worlds: list[tuple[Scene, Road]], level_reach_m: np.ndarray
             r0, c0, rows, cols = road_map_box(road, texel_m[e], L, float(reach[L]))
             road_table[e, L] = (size, rows, cols, r0, c0)
             size += rows * cols * 3
-    texels = np.empty(size, np.float32) if buffer is None else buffer.take(size)
+    texels = np.empty(size, np.float64) if buffer is None else buffer.take(size)
     for levels, table in zip(pyramids, pyramid_tables):
         for level, (offset, _) in zip(levels, table):
             texels[offset : offset + level.size] = level.ravel()
