@@ -98,3 +98,22 @@ def test_resume_after_kill_9_matches_uninterrupted_run(tmp_path):
     with np.load(killed / "checkpoint.npz") as a, np.load(tmp_path / "straight" / "checkpoint.npz") as b:
         assert np.array_equal(a["population"], b["population"])
     assert not list(killed.glob("*.tmp"))
+
+
+RECORDED_RUN = Path(__file__).resolve().parents[2] / "docs" / "results" / "runs" / "seed-6"
+
+
+@pytest.mark.parametrize("generation", [0, 1072, 1999])
+def test_recorded_replication_run_is_reproduced_to_the_bit(generation):
+    # docs/results was made by an earlier version of the engine: the current code must give the
+    # recorded best fitness of a generation exactly, or those results no longer reproduce.
+    from roadevo.evolution.engine import TrialEngine
+    from roadevo.evolution.run import trial_settings
+
+    cfg = load_config(RECORDED_RUN / "config.toml")
+    with open(RECORDED_RUN / "generations.csv", newline="") as f:
+        row = list(csv.DictReader(f))[generation]
+    genome = np.load(RECORDED_RUN / "best_genomes.npy")[generation]
+    engine = TrialEngine(draw_environments(cfg, generation), trial_settings(cfg), cfg.camera)
+    fitness = engine.run(genome[None]).individual_fitness()[0]
+    assert fitness == float(row["best_fitness"]), (fitness, row["best_fitness"])
