@@ -30,9 +30,38 @@ def machine() -> dict:
             "python": platform.python_version(), "numpy": numpy.__version__, "numba": numba.__version__}
 
 
+COLOUR_SCENES = ("scene1", "scene2", "scene3")
+
+
+def fidelity_as_used(poses: int) -> dict:
+    """Fidelity of each preset where roadevo uses it: 'standard' (evolution, Test I) in the three
+    colour scenes, 'precise' (Test II) in all nine. ``fidelity_mean_abs`` is the largest mean of
+    any one scene and ``fidelity_max_abs`` the largest single error, over both; standard's
+    texture-scene numbers, which no default uses, are reported beside them."""
+    from benchmarks.fidelity import measure_fidelity
+
+    out: dict = {}
+    worst_mean, worst_max = 0.0, 0.0
+    for preset, used_in in (("standard", COLOUR_SCENES), ("precise", None)):
+        fid = measure_fidelity(poses, preset)
+        out["fidelity_poses_per_scene"] = fid["poses"] // len(fid["by_scene"])
+        for row in fid["by_scene"]:
+            key = row["scene"].replace("/", "_on_").replace("-", "_")
+            out[f"fidelity_{preset}_{key}_mean_abs"] = row["mean_abs_error"]
+            out[f"fidelity_{preset}_{key}_max_abs"] = row["max_abs_error"]
+            if used_in is None or row["scene"] in used_in:
+                worst_mean = max(worst_mean, row["mean_abs_error"])
+                worst_max = max(worst_max, row["max_abs_error"])
+        out[f"fidelity_{preset}_all_scenes_mean_abs"] = fid["mean_abs_error"]
+        out[f"fidelity_{preset}_all_scenes_max_abs"] = fid["max_abs_error"]
+    out["fidelity_mean_abs"] = worst_mean
+    out["fidelity_max_abs"] = worst_max
+    out["fidelity_meets_contract"] = worst_mean <= 0.001 and worst_max <= 0.015
+    return out
+
+
 def run_suite(quick: bool, opengl: bool, postevaluation: bool) -> dict:
     from benchmarks.engine_speed import measure_engine
-    from benchmarks.fidelity import measure_fidelity
     from benchmarks.sensor_speed import measure_render_speed, measure_sensor_speed
 
     t0 = time.time()
@@ -44,11 +73,7 @@ def run_suite(quick: bool, opengl: bool, postevaluation: bool) -> dict:
         out[f"sensor_frames_per_s_{preset}"] = measure_sensor_speed(preset, repeats=2)["frames_per_second"]
     out["reference_frames_per_s"] = measure_render_speed(60 if quick else 120, repeats=2 if quick else 3)["frames_per_second"]
     out.update(measure_engine(quick))
-    fid = measure_fidelity(120 if quick else 500, "standard")
-    out["fidelity_poses_per_scene"] = fid["poses"] // len(fid["by_scene"])
-    out["fidelity_mean_abs"] = fid["mean_abs_error"]
-    out["fidelity_max_abs"] = fid["max_abs_error"]
-    out["fidelity_meets_contract"] = fid["meets_contract"]
+    out.update(fidelity_as_used(120 if quick else 500))
     if opengl:
         try:
             from benchmarks.opengl_baseline import measure_opengl
@@ -80,8 +105,8 @@ TARGETS = [
     ("generation_seconds_median", "<=", 0.5, "seconds per generation (full-length bound)"),
     ("opengl_ratio", ">=", 150, "fast sensor / OpenGL pipeline"),
     ("peak_rss_mib", "<=", 1024, "peak RSS of a run, MiB"),
-    ("fidelity_mean_abs", "<=", 0.001, "fidelity: mean abs error"),
-    ("fidelity_max_abs", "<=", 0.015, "fidelity: max abs error"),
+    ("fidelity_mean_abs", "<=", 0.001, "fidelity as used: worst scene's mean abs error"),
+    ("fidelity_max_abs", "<=", 0.015, "fidelity as used: max abs error"),
 ]
 
 
@@ -96,7 +121,8 @@ def table(res: dict) -> str:
         lines.append(f"{label:52s} {v:14.6g} {op + ' ' + str(target):>12s}  {'yes' if ok else 'NO'}")
     for key in ("opengl_frames_per_s", "engine_robot_steps_per_s_1_thread", "engine_robot_steps_per_s_as_run_random_population",
                 "generation_seconds_median_random_population", "projected_2000_generations_minutes", "sensor_frames_per_s_fast",
-                "sensor_frames_per_s_precise", "test1_seconds_one_agent", "test2_seconds_one_agent", "video_seconds"):
+                "sensor_frames_per_s_precise", "fidelity_standard_all_scenes_mean_abs", "fidelity_standard_all_scenes_max_abs",
+                "fidelity_precise_all_scenes_mean_abs", "fidelity_precise_all_scenes_max_abs", "test1_seconds_one_agent", "test2_seconds_one_agent", "video_seconds"):
         if res.get(key) is not None:
             lines.append(f"{key:52s} {res[key]:14.6g}")
     return "\n".join(lines)

@@ -25,19 +25,22 @@ import numpy as np
 
 from roadevo.config import ExperimentConfig
 from roadevo.evaluation.agents import load_genome_file
-from roadevo.evaluation.postevaluation import evaluate_genomes, postevaluation_settings, test1_suite, test2_suite
+from roadevo.evaluation.postevaluation import TEST2_SENSOR_PRESET, evaluate_genomes, postevaluation_settings, test1_suite, test2_suite
 
 
 def measure_postevaluation(genome: np.ndarray | None = None) -> dict:
     """Seconds of Test I and Test II of one agent (default: the random genome above)."""
     described = "given" if genome is not None else "random: numpy default_rng(0).random(243)"
     genome = np.random.default_rng(0).random(243) if genome is None else np.asarray(genome, dtype=np.float64)
-    settings = postevaluation_settings(ExperimentConfig())
-    suites = {"test1": test1_suite(), "test2": test2_suite()}
-    for trials in suites.values():
+    cfg = ExperimentConfig()
+    # each test with its default sensor: the run's own (standard) for Test I, precise for Test II
+    suites = {"test1": (test1_suite(), postevaluation_settings(cfg)),
+              "test2": (test2_suite(), postevaluation_settings(cfg, TEST2_SENSOR_PRESET))}
+    for trials, settings in suites.values():
         evaluate_genomes(genome, trials[:1], settings)  # loads the compiled kernels
     out = {"genome": described, "numba_threads": numba.get_num_threads()}
-    for name, trials in suites.items():
+    for name, (trials, settings) in suites.items():
+        out[f"{name}_sensor_preset"] = settings.sensor_preset
         t0, c0 = time.perf_counter(), time.process_time()
         result = evaluate_genomes(genome, trials, settings)
         out[f"{name}_seconds_one_agent"] = round(time.perf_counter() - t0, 2)

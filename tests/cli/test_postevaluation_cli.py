@@ -1,4 +1,5 @@
 import csv
+import json
 
 import numpy as np
 import pytest
@@ -69,6 +70,9 @@ def test_test1_writes_trials_table2_and_figure4(test1_out):
     assert {r["agent"] for r in fig4} == {summaries[0].agent}  # the best agent of the one run
     assert sum(int(r["trials"]) for r in fig4 if r["factor"] == "scene") == 225
     _png(test1_out / "figure4.png")
+    settings = json.loads((test1_out / "postevaluation.json").read_text())
+    assert settings["test"] == "I" and settings["trials_per_agent"] == 225 and settings["sensor_preset"] is None
+    assert sorted(a["label"] for a in settings["agents"]) == ["3-0", "3-1"] and settings["top"] == 2
 
 
 def test_test2_writes_trials_and_figure6(test2_out):
@@ -80,6 +84,10 @@ def test_test2_writes_trials_and_figure6(test2_out):
     fig6 = _rows(test2_out / "figure6.csv")
     assert len(fig6) == 15 * 2 and fig6[0]["label"] == "3-1/G/S"
     _png(test2_out / "figure6.png")
+    settings = json.loads((test2_out / "postevaluation.json").read_text())
+    assert settings["test"] == "II" and settings["sensor_preset"] == "precise"  # Test II's default
+    assert settings["trials_per_agent"] == 30 and settings["roads_per_pair"] == 1
+    assert settings["agents"][1] == {"label": "chosen", "run": None, "generation": None}
 
 
 def test_report_links_the_tests_and_decides_the_scenes(tiny_run, test1_out, test2_out, tmp_path):

@@ -16,13 +16,16 @@ B (blue asphalt), T1, T2, T3 (asphalt 1-3) on ROADS evolution-style roads (20 ti
 within ±20 degrees, first bend alternating left and right; fixed seed), start heading 0:
 30 x 75 = 2250 trials per agent by default. No channel is replaced by noise. A trial lasts
 up to 1000 steps and succeeds when the robot reaches the penultimate tile. Run agents use
-their run's settings from config.toml; genome files the default settings.
+their run's settings from config.toml; genome files the default settings. The fast sensor
+is the 'precise' preset unless --sensor-preset says otherwise (evolution's 'standard'
+preset misses the fidelity contract with these textures).
 
 Outputs in --out:
   test2.csv         one row per agent and trial
   figure6.png/.csv  per texture pair and agent a bar labelled AGENT/A/B: its dark part is the
                     success with A as road on B as ground, its light part the reverse, each
                     as a share of the pair's 2 x ROADS trials
+  postevaluation.json  what made them: version, agents, trials, sensor preset
 
 examples:
   roadevo test2 runs/seed-2:1834 runs/seed-6:1802 --out results/test2
@@ -41,7 +44,9 @@ def register(sub) -> None:
     p.add_argument("agents", nargs="+", metavar="AGENT", help="RUN_DIR, RUN_DIR:GEN or genome file")
     p.add_argument("--roads", type=int, default=75, help="roads per texture pair (default: 75, the paper's)")
     p.add_argument("--out", type=Path, default=Path("test2"), help="output directory (default: ./test2)")
-    p.add_argument("--sensor-preset", choices=tuple(PRESETS), help="fast-sensor preset (default: each run's own)")
+    p.add_argument("--sensor-preset", choices=tuple(PRESETS) + ("run",), default="precise",
+                   help="fast-sensor preset (default: precise, the one that meets the fidelity contract with the "
+                        "Test II textures; 'run': each run's own)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
@@ -49,7 +54,8 @@ def register(sub) -> None:
 def run(args) -> int:
     from roadevo.evaluation.postevaluation import run_test2
 
-    files = run_test2(args.agents, args.roads, args.out, args.sensor_preset, args.quiet)
+    preset = None if args.sensor_preset == "run" else args.sensor_preset
+    files = run_test2(args.agents, args.roads, args.out, preset, args.quiet)
     if not args.quiet:
         print(f"wrote {files.trials_csv}, {files.figure6_png}, {files.figure6_csv}")
     return 0

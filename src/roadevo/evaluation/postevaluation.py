@@ -179,6 +179,12 @@ class Outcomes:
     steps: np.ndarray
 
 
+TEST2_SENSOR_PRESET = "precise"
+"""Test II's default fast-sensor preset: the one that meets the fidelity contract with the six
+Test II textures (evolution's 'standard' preset is made for the colour scenes; see
+docs/performance.md). Test I keeps each run's own preset: its scenes are the colour scenes."""
+
+
 def postevaluation_settings(cfg: ExperimentConfig, sensor_preset: str | None = None) -> TrialSettings:
     """The run's trial settings (perception, robot, genes, sensor) made into post-evaluation
     trials: longer, and ending at the penultimate tile."""
@@ -301,6 +307,21 @@ def trial_rows(agents: list[Agent], trials: list, outcomes: Outcomes) -> list[di
     return rows
 
 
+def write_settings(out: Path, test: str, agents: list[Agent], n_trials: int, sensor_preset: str | None, **extra) -> Path:
+    """``postevaluation.json`` beside a test's results: what made them (version, agents, trials,
+    sensor preset: a name, or null for each run's own)."""
+    import json
+
+    from roadevo import __version__
+
+    info = {"test": test, "roadevo_version": __version__, "trials_per_agent": n_trials, "sensor_preset": sensor_preset,
+            "agents": [{"label": a.label, "run": str(a.run_dir) if a.run_dir is not None else None, "generation": a.generation} for a in agents],
+            **extra}
+    path = out / "postevaluation.json"
+    path.write_text(json.dumps(info, indent=1) + "\n")
+    return path
+
+
 def _prepare_out(out: Path) -> Path:
     out = Path(out)
     try:
@@ -336,6 +357,7 @@ def run_test1(run_dirs: list[str | Path], top: int = 100, out: str | Path = "tes
     fig4 = tables.figure4_data(rows, [s.agent for s in best])
     tables.write_dicts(files.figure4_csv, fig4)
     figures.figure4(fig4, files.figure4_png)
+    write_settings(out, "I", agents, len(trials), sensor_preset, top=top)
     return files
 
 
@@ -347,8 +369,9 @@ class Test2Files:
 
 
 def run_test2(agent_specs: list[str], n_roads: int = TEST2_ROADS, out: str | Path = "test2",
-              sensor_preset: str | None = None, quiet: bool = False) -> Test2Files:
-    """Test II of each agent: test2.csv and Figure 6 (PNG + CSV)."""
+              sensor_preset: str | None = TEST2_SENSOR_PRESET, quiet: bool = False) -> Test2Files:
+    """Test II of each agent: test2.csv and Figure 6 (PNG + CSV). ``sensor_preset``: None for
+    each run's own; by default :data:`TEST2_SENSOR_PRESET`."""
     trials = test2_suite(n_roads)
     agents = [parse_agent_spec(s) for s in agent_specs]
     check_unique_labels(agents)
@@ -360,4 +383,5 @@ def run_test2(agent_specs: list[str], n_roads: int = TEST2_ROADS, out: str | Pat
     fig6 = tables.figure6_data(rows)
     tables.write_dicts(files.figure6_csv, fig6)
     figures.figure6(fig6, files.figure6_png)
+    write_settings(out, "II", agents, len(trials), sensor_preset, roads_per_pair=n_roads)
     return files
