@@ -21,6 +21,7 @@ roadevo evolve --runs 4 --seed 7 --out "$OUT" --quiet
 # 2. Post-evaluation (docs/postevaluation.md), into results/ (committed as docs/results/).
 roadevo test1 "$OUT"/seed-{1,2,3,4,5,6,7,8,9,10} --top 100 --out results/test1 --quiet
 roadevo test1 "$OUT/fixed-seed-1" --top 100 --out results/test1-fixed --quiet
+# Test II runs the precise sensor by default (the one that meets the fidelity contract with its textures)
 roadevo test2 "$OUT/seed-6" "$OUT/seed-1" --out results/test2 --quiet
 for p in fast standard precise; do
   roadevo test1 "$OUT/seed-6" --top 10 --sensor-preset "$p" --out "results/presets/$p" --quiet

@@ -34,6 +34,7 @@ from roadevo.evolution.run import BEST_GENOMES_FILE, load_best_genomes, read_gen
 from roadevo.scene.road import Road, bend_road, random_road, straight_road
 from roadevo.scene.scenes import colour_scene, texture_scene
 from roadevo.scene.texture import TEXTURE_NAMES
+from roadevo.scene.world_map import MapBuffer
 
 DEFAULT_SUITE_SEED = 2013
 """Seed of both suites' roads and noise (any value gives suites disjoint from evolution's)."""
@@ -200,9 +201,10 @@ def evaluate_genomes(genomes: np.ndarray, trials: list, settings: TrialSettings,
     shape = (genomes.shape[0], len(trials))
     reached = np.empty(shape, np.int64)
     steps = np.empty(shape, np.int64)
+    map_buffer = MapBuffer()  # chunks run one after another: each reuses the last one's map memory
     for start in range(0, len(trials), chunk):
         part = trials[start : start + chunk]
-        engine = TrialEngine([t.environment(texture_seed) for t in part], settings, camera)
+        engine = TrialEngine([t.environment(texture_seed) for t in part], settings, camera, map_buffer)
         res = engine.run(genomes)
         reached[:, start : start + len(part)] = res.tiles_reached
         steps[:, start : start + len(part)] = res.steps
