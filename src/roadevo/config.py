@@ -53,7 +53,8 @@ class TrialConfig:
     """Colour perception: 'dynamic' (α, β, γ from the network every step, the paper),
     'grey' (fixed 1/3 each) or 'fixed' (the network's initial α, β, γ held for life: set by the genes)."""
     sensor_preset: str = "standard"
-    """Fast-sensor fidelity preset: 'precise', 'standard' or 'fast'."""
+    """Fast-sensor fidelity preset: 'standard' (meets the fidelity contract in the colour
+    scenes), 'precise' (in every scene; 5-7x slower; Test II's default) or 'fast'."""
 
 
 @dataclass(frozen=True)

@@ -97,6 +97,19 @@ def test_render_camera_image_and_grids(tmp_path, capsys):
     road = random_road(np.random.default_rng(3), 20, 20.0, "left")
     image = render(colour_scene(2), road, [[1.0, 0.2, np.radians(10)]])[0]
     np.testing.assert_array_equal(np.asarray(Image.open(png)), np.round(np.clip(image, 0, 1) * 255).astype(np.uint8))
+    assert data["sensor_preset"] == "standard"  # evolution's sensor in the colour scenes
+
+
+def test_render_grids_of_a_texture_scene_use_the_precise_sensor(tmp_path, capsys):
+    grid = tmp_path / "grid.json"
+    args = ["render", "--road-texture", "grass", "--ground-texture", "sand", "--road-seed", 4, "--pose", "2.0,0.3,-20", "--grid-json", grid]
+    assert run(capsys, *args)[0] == 0
+    precise = json.loads(grid.read_text())
+    assert precise["sensor_preset"] == "precise"
+    assert run(capsys, *args, "--sensor-preset", "fast")[0] == 0
+    fast = json.loads(grid.read_text())
+    assert fast["sensor_preset"] == "fast" and fast["reference"] == precise["reference"] and fast["fast"] != precise["fast"]
+    assert precise["max_abs_difference"] <= 0.015
 
 
 def test_render_texture_scene_from_files(tmp_path, capsys):

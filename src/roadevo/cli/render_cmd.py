@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from roadevo.camera.render import grid_means, render
-from roadevo.camera.sensor import FastSensor, build_sensor_maps
+from roadevo.camera.sensor import PRESETS, FastSensor, build_sensor_maps
 from roadevo.errors import OutputError, UsageError
 from roadevo.scene.road import Road, load_road, random_road
 from roadevo.scene.scenes import Scene, colour_scene, texture_scene
@@ -24,7 +24,9 @@ within ±20° and a first turn to the left, as in evolution, made from --road-se
 --grid-json writes {"reference": [[[r, g, b] x 5] x 5], "fast": ...}: the raw channel
 means of each grid cell (rows top to bottom, values in [0, 1], before the colour mixing and
 before the scene's noise channel is replaced), from the rendered image and from the fast
-sensor, so one can be checked against the other.
+sensor, so one can be checked against the other. The fast grid comes from the sensor preset
+that roadevo uses for that kind of scene unless --sensor-preset says otherwise: 'standard'
+(evolution's) for the colour scenes, 'precise' (Test II's) for texture scenes.
 
 examples:
   roadevo render --scene 2 --road-seed 3 --pose 1.0,0.2,10 --out view.png --grid-json grid.json
@@ -68,6 +70,8 @@ def register(subparsers) -> None:
     out = p.add_argument_group("outputs (at least one)")
     out.add_argument("--out", type=Path, metavar="IMG.png", help="image to write: the 250x200 camera view, or the top-down picture with --top-down")
     out.add_argument("--grid-json", type=Path, metavar="FILE", help="write the reference and fast-sensor 5x5 grids of raw channel means as JSON")
+    out.add_argument("--sensor-preset", choices=tuple(PRESETS),
+                     help="fast-sensor preset of the --grid-json 'fast' grid (default: standard for --scene, precise for textures)")
     out.add_argument("--top-down", action="store_true", help="make --out a top-down picture of the road on its ground, in metres")
     out.add_argument("--annotate", action="store_true", help="with --top-down: draw the on-road circles, the start and penultimate tiles and the robot")
     out.add_argument(
@@ -138,7 +142,8 @@ def run(args) -> int:
         elif args.out:
             _write(args.out, lambda p: save_png(image, p))
         if args.grid_json:
-            grids = reference_and_fast(scene, road, pose, image)
+            preset = args.sensor_preset or ("precise" if args.road_texture else "standard")
+            grids = reference_and_fast(scene, road, pose, image, preset)
             _write(args.grid_json, lambda p: p.write_text(json.dumps(grids, indent=1) + "\n"))
             print(f"max |reference - fast| = {grids['max_abs_difference']:.5f}")
     if args.gallery:
@@ -153,14 +158,15 @@ def save_png(image: np.ndarray, path: Path) -> None:
     Image.fromarray(np.round(np.clip(image, 0.0, 1.0) * 255).astype(np.uint8), "RGB").save(path)
 
 
-def reference_and_fast(scene: Scene, road: Road, pose: np.ndarray, image: np.ndarray) -> dict:
+def reference_and_fast(scene: Scene, road: Road, pose: np.ndarray, image: np.ndarray, preset: str = "standard") -> dict:
     """Both 5×5×3 grids of raw channel means for one pose, as JSON-ready lists."""
     reference = grid_means(image[None])[0]
-    sensor = FastSensor(build_sensor_maps([(scene, road)]), [scene.sky])
+    sensor = FastSensor(build_sensor_maps([(scene, road)], preset=preset), [scene.sky], preset=preset)
     fast = sensor.read(np.zeros(1, np.int64), pose[None])[0].reshape(reference.shape)
     return {
         "scene": scene.name,
         "pose": {"x": float(pose[0]), "y": float(pose[1]), "heading_deg": math.degrees(pose[2])},
+        "sensor_preset": preset,
         "reference": reference.tolist(),
         "fast": fast.tolist(),
         "max_abs_difference": float(np.max(np.abs(reference - fast))),
