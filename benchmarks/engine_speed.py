@@ -122,7 +122,8 @@ def generation_seconds(generations: int = 8, cfg: ExperimentConfig = ExperimentC
         if g:  # generation 0 may include compilation
             times.append((t1 - t0) + (time.perf_counter() - t2))
             steps.append(int(res.steps.sum()))
-    return {"median_s": float(np.median(times)), "min_s": float(np.min(times)), "mean_steps": float(np.mean(steps))}
+    return {"median_s": float(np.median(times)), "min_s": float(np.min(times)), "mean_steps": float(np.mean(steps)),
+            "each_s": [round(t, 4) for t in times]}
 
 
 def peak_rss_of_a_run(generations: int = 20) -> float:
@@ -142,13 +143,14 @@ def measure_engine(quick: bool = False) -> dict:
     full_1 = engine_full_length(threads=1, repeats=2 if quick else 3)
     full_all = engine_full_length(threads=None, repeats=2 if quick else 3)
     gen_random = generation_seconds(4 if quick else 10, start="random")
-    gen_full = generation_seconds(3 if quick else 6, start="full")
+    gen_full = generation_seconds(3 if quick else 10, start="full")
     res = {
         "threads": numba.config.NUMBA_NUM_THREADS,
         "engine_robot_steps_per_s": full_all,
         "engine_robot_steps_per_s_1_thread": full_1,
         "engine_thread_speedup": full_all / full_1,
         "generation_seconds_median": gen_full["median_s"],
+        "generation_seconds_each": gen_full["each_s"],
         "generation_seconds_median_random_population": gen_random["median_s"],
         "generation_steps_random_population": gen_random["mean_steps"],
         "engine_robot_steps_per_s_as_run_random_population": gen_random["mean_steps"] / gen_random["median_s"],
