@@ -15,6 +15,7 @@ when it succeeded.
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass
 from dataclasses import replace as dc_replace
@@ -24,6 +25,7 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
+from roadevo import __version__
 from roadevo.analysis import figures, tables
 from roadevo.camera.camera import Camera
 from roadevo.config import ExperimentConfig
@@ -312,10 +314,6 @@ def trial_rows(agents: list[Agent], trials: list, outcomes: Outcomes) -> list[di
 def write_settings(out: Path, test: str, agents: list[Agent], n_trials: int, sensor_preset: str | None, **extra) -> Path:
     """``postevaluation.json`` beside a test's results: what made them (version, agents, trials,
     sensor preset: a name, or null for each run's own)."""
-    import json
-
-    from roadevo import __version__
-
     info = {"test": test, "roadevo_version": __version__, "trials_per_agent": n_trials, "sensor_preset": sensor_preset,
             "agents": [{"label": a.label, "run": str(a.run_dir) if a.run_dir is not None else None, "generation": a.generation} for a in agents],
             **extra}

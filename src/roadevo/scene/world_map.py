@@ -41,8 +41,8 @@ class WorldMaps:
 
     Texel values are float32 numbers (every store rounds to float32) held in a float64 array:
     the conversion is exact, so the bits are those of float32 storage, and the sensor's inner
-    loop is spared twelve float32-to-float64 conversions per stratum (measured 22 % faster, for
-    twice the memory).
+    loop is spared twelve float32-to-float64 conversions per stratum (the engine measured about
+    a third faster, for twice the memory; docs/performance.md).
     """
 
     texels: np.ndarray
@@ -125,10 +125,10 @@ def _fill_road_level0(out, row0, col0, texel_m, ground0, road_tex, tile_size, ce
     """Level 0 of a road map: the tiles composited over the ground pyramid's level 0 (an exact
     box mean). With ``supersample`` 1, one sample at each texel centre of a road texture already
     filtered to map resolution; with ``supersample`` s, the mean of s × s samples per texel of the
-    full-resolution road texture, which places tile edges and the noisy side fade to a sub-texel.
-    (Sub-sample offsets (k + 0.5) / s are exact binary fractions, so s = 1 keeps the bits of the
-    single-sample map.) Texels are stored rounded to float32 values, in float64 (see
-    :func:`build_world_maps`)."""
+    full-resolution road texture, which places tile edges and the noisy side fade to a sub-texel
+    (the ground under a sub-sample is still its texel's box mean). Sub-sample offsets
+    (k + 0.5) / s are exact binary fractions, so s = 1 keeps the bits of the single-sample map.
+    Texels are stored rounded to float32 values, in float64 (see :class:`WorldMaps`)."""
     rows, cols = out.shape[0], out.shape[1]
     n = ground0.shape[0]
     n_all = centres.shape[0]
