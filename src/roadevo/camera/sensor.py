@@ -58,7 +58,7 @@ the numbers). ``standard`` (460 strata), the evolution default, meets the fideli
 the three colour scenes evolution sees. ``precise`` (about 2,500 strata, a map supersampled
 2 × 2) meets it in the Test II texture scenes too, whose grain needs strata half as deep near
 the robot and six across every near cell; Test II uses it by default. The error of a cell
-falls roughly as the inverse square root of its strata, and a sub-texel map removes the
+falls roughly as the inverse square root of its strata, and a sub-texel map lowers the
 largest single errors, made by tile edges and the side fade crossing a near cell. A level
 sharper than the footprint measured better far away, where road edges and the far clip
 dominate; near the robot, where texture grain dominates, half a level sharper is best."""
