@@ -126,6 +126,23 @@ def generation_seconds(generations: int = 8, cfg: ExperimentConfig = ExperimentC
             "each_s": [round(t, 4) for t in times]}
 
 
+def map_build_seconds(generations: int = 10, reuse_buffer: bool = True, cfg: ExperimentConfig = ExperimentConfig()) -> float:
+    """Median wall seconds of building one generation's world maps (the paper's config,
+    generations 1..N), into one reused MapBuffer as evolve does, or into fresh memory."""
+    from roadevo.camera.sensor import build_sensor_maps
+
+    buffer = MapBuffer() if reuse_buffer else None
+    times = []
+    for g in range(generations + 1):
+        envs = draw_environments(cfg, g)
+        worlds = list({(id(e.scene), id(e.road)): (e.scene, e.road) for e in envs}.values())
+        t0 = time.perf_counter()
+        build_sensor_maps(worlds, cfg.camera, cfg.trial.sensor_preset, buffer)
+        if g:
+            times.append(time.perf_counter() - t0)
+    return float(np.median(times))
+
+
 def peak_rss_of_a_run(generations: int = 20) -> float:
     """Peak resident memory (MiB) of a separate process running a short paper-config evolution."""
     code = (
@@ -165,5 +182,9 @@ def measure_engine(quick: bool = False) -> dict:
 if __name__ == "__main__":
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--quick", action="store_true", help="fewer repeats")
+    ap.add_argument("--maps", action="store_true", help="only time building a generation's maps, into a reused buffer and into fresh memory")
     args = ap.parse_args()
-    print(json.dumps(measure_engine(args.quick), indent=1))
+    if args.maps:
+        print(json.dumps({"map_build_seconds_median": map_build_seconds(), "map_build_seconds_median_fresh_memory": map_build_seconds(reuse_buffer=False)}, indent=1))
+    else:
+        print(json.dumps(measure_engine(args.quick), indent=1))

@@ -207,7 +207,8 @@ class MapBuffer:
 
     An evolution builds new maps every generation; writing them into the same memory spares
     the operating system from handing out (and zeroing) tens of megabytes of fresh pages each
-    time, which measured about 12 ms a generation and removed its slowest outliers. Maps built
+    time: 15-20 ms of a generation's 55-75 ms of map building (``python
+    benchmarks/engine_speed.py --maps``), and its slowest outliers. Maps built
     into a buffer are valid until the next build into it: the caller owns that rule
     (:func:`roadevo.evolution.run.evolve` builds one generation's maps at a time). Every texel
     of a map is written by its build, so its contents never depend on what the buffer held.
