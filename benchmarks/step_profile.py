@@ -14,12 +14,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import time
 
 import numba
 import numpy as np
 
 from benchmarks.engine_speed import cruising_genomes, full_length_environments
+from benchmarks.sensor_speed import _best_seconds
 from roadevo._jit import njit_serial
 from roadevo.camera.sensor import sense_one
 from roadevo.evolution.engine import TrialEngine, TrialSettings
@@ -39,16 +39,6 @@ def _sensor_loop(n, texels, road_table, ground_table, texel_m, kx, ky, kw, kcell
     return checksum
 
 
-def _best(fn, repeats: int) -> float:
-    fn()
-    best = float("inf")
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t0)
-    return best
-
-
 def measure_step_profile(preset: str = "standard", repeats: int = 3) -> dict:
     engine = TrialEngine(full_length_environments(), TrialSettings(sensor_preset=preset))
     g, m = engine.sensor.geometry, engine.sensor.maps
@@ -58,9 +48,9 @@ def measure_step_profile(preset: str = "standard", repeats: int = 3) -> dict:
     before = numba.get_num_threads()
     numba.set_num_threads(1)
     try:
-        sensor_s = _best(lambda: _sensor_loop(FRAMES, *args), repeats)
+        sensor_s = _best_seconds(lambda: _sensor_loop(FRAMES, *args), repeats)
         steps = int(engine.run(genomes).steps.sum())
-        engine_s = _best(lambda: engine.run(genomes), repeats)
+        engine_s = _best_seconds(lambda: engine.run(genomes), repeats)
     finally:
         numba.set_num_threads(before)
     return {

@@ -50,20 +50,17 @@ def test_supersampling_places_road_edges_better():
     # texture err less at the tile edges than one sample of a pre-filtered texture.
     scene = flat_ground_scene()
     road = random_road(np.random.default_rng(12), 20, 25.0, "left")
-    t = build_world_maps([(scene, road)]).texel_m[0]
-    errors = {}
-    truth = None
-    for ss in (1, 2):
-        texels, r0, c0 = level0(build_world_maps([(scene, road)], supersample=ss))
-        if truth is None:
-            rng = np.random.default_rng(1)
-            i = rng.integers(0, texels.shape[0], 4000)
-            j = rng.integers(0, texels.shape[1], 4000)
-            off = (np.arange(16) + 0.5) / 16
-            oy, ox = np.meshgrid(off, off, indexing="ij")
-            truth = ground_colour_numpy(scene, road, ((c0 + j)[:, None] + ox.ravel()) * t, ((r0 + i)[:, None] + oy.ravel()) * t)
-            truth = truth.reshape(len(i), -1, 3).mean(axis=1)
-        errors[ss] = np.abs(texels[i, j] - truth)
+    maps = {ss: build_world_maps([(scene, road)], supersample=ss) for ss in (1, 2)}
+    t = maps[1].texel_m[0]
+    texels1, r0, c0 = level0(maps[1])
+    rng = np.random.default_rng(1)
+    i = rng.integers(0, texels1.shape[0], 4000)
+    j = rng.integers(0, texels1.shape[1], 4000)
+    off = (np.arange(16) + 0.5) / 16
+    oy, ox = np.meshgrid(off, off, indexing="ij")
+    truth = ground_colour_numpy(scene, road, ((c0 + j)[:, None] + ox.ravel()) * t, ((r0 + i)[:, None] + oy.ravel()) * t)
+    truth = truth.reshape(len(i), -1, 3).mean(axis=1)
+    errors = {ss: np.abs(level0(m)[0][i, j] - truth) for ss, m in maps.items()}
     assert errors[2].max() < 0.5 * errors[1].max()
     assert errors[2].mean() < errors[1].mean()
 
