@@ -1,3 +1,5 @@
+from pathlib import Path
+
 import pytest
 
 from roadevo.config import ExperimentConfig, config_from_dict, config_to_toml, load_config
@@ -61,3 +63,27 @@ def test_every_config_field_is_documented_and_docs_are_current():
     assert not missing, f"fields without a docstring: {missing}"
     doc = Path(__file__).resolve().parents[1] / "docs" / "configuration.md"
     assert doc.read_text() == config_markdown(), "regenerate: python -m roadevo.config > docs/configuration.md"
+
+
+def test_legacy_one_range_keys_expand_to_every_layer():
+    """Configs written before per-layer ranges (the recorded runs) load with the same meaning."""
+    cfg = config_from_dict({"genes": {"weight": [-1.0, 1.0], "bias": [-2.0, 2.0]}})
+    g = cfg.genes
+    assert g.weight_input == g.weight_hidden == g.weight_output == (-1.0, 1.0)
+    assert g.bias_input == g.bias_hidden == g.bias_output == (-2.0, 2.0)
+    recorded = load_config(Path(__file__).parent.parent / "docs/results/runs/seed-6/config.toml")
+    assert recorded.genes == config_from_dict({}).genes  # [-4, 4] everywhere: the first reading
+
+
+def test_legacy_and_per_layer_keys_together_are_refused():
+    with pytest.raises(ConfigError, match="'genes.weight'.*'genes.weight_input'"):
+        config_from_dict({"genes": {"weight": [-1.0, 1.0], "weight_input": [-8.0, 8.0]}}, "x.toml")
+
+
+def test_reading_options_are_validated():
+    with pytest.raises(ConfigError, match="x.toml: 'ga.selection' = 'tournament' is not one of"):
+        config_from_dict({"ga": {"selection": "tournament"}}, "x.toml")
+    with pytest.raises(ConfigError, match="'trial.noise_amplitude' = 1.5 is out of range"):
+        config_from_dict({"trial": {"noise_amplitude": 1.5}}, "x.toml")
+    with pytest.raises(ConfigError, match="'genes.bias_hidden' must be \\[low, high\\] with low <= high"):
+        config_from_dict({"genes": {"bias_hidden": [5.0, -5.0]}}, "x.toml")

@@ -42,3 +42,15 @@ def uniform_at_numpy(seed, counter):
         z = (z ^ (z >> np.uint64(27))) * _M2
         z = z ^ (z >> np.uint64(31))
     return (z >> np.uint64(11)).astype(np.float64) * _TO_UNIT
+
+
+def noise_channel_value(u, amplitude):
+    """The noise channel's value from a U[0, 1) draw ``u`` (a scalar or an array): U(0.5 − a/2,
+    0.5 + a/2) for ``amplitude`` a. At a = 1 it is ``u`` itself, bit for bit (the default
+    reading), which ``0.5 + (u − 0.5)`` would not always be."""
+    if amplitude == 1.0:
+        return u
+    return 0.5 + amplitude * (u - 0.5)
+
+
+noise_channel_value_jit = njit_serial(noise_channel_value)

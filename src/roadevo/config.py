@@ -16,10 +16,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from roadevo.camera.camera import Camera
-from roadevo.controller.ctrnn import GeneRanges
+from roadevo.controller.ctrnn import LEGACY_GENE_KEYS, GeneRanges
 from roadevo.errors import ConfigError
 from roadevo.evolution.fitness import FitnessParams
-from roadevo.evolution.ga import GAParams
+from roadevo.evolution.ga import SELECTION_SCHEMES, GAParams
 from roadevo.robot.kinematics import RobotParams
 
 
@@ -55,6 +55,10 @@ class TrialConfig:
     sensor_preset: str = "standard"
     """Fast-sensor fidelity preset: 'standard' (meets the fidelity contract in the colour
     scenes), 'precise' (in every scene; 5-7x slower; Test II's default) or 'fast'."""
+    noise_amplitude: float = 1.0
+    """Width of the noise channel's draws, independent per grid cell and step:
+    U(0.5 − a/2, 0.5 + a/2). 1 (U(0, 1), the harshest reading of the paper's "randomly
+    varied with noise") is the default; smaller values are milder readings."""
 
 
 @dataclass(frozen=True)
@@ -102,6 +106,7 @@ RANGES: dict[str, tuple[float, float]] = {
     "environments.texture_seed": (0, 2**63 - 1),
     "trial.max_steps": (1, 10**6),
     "trial.on_road_radius_m": (0.01, 100.0),
+    "trial.noise_amplitude": (0.0, 1.0),
     "robot.max_wheel_speed_mm_s": (1e-3, 1e5),
     "robot.track_m": (1e-3, 100.0),
     "robot.step_s": (1e-4, 10.0),
@@ -125,6 +130,7 @@ RANGES: dict[str, tuple[float, float]] = {
 CHOICES: dict[str, tuple] = {
     "trial.perception": ("dynamic", "grey", "fixed"),
     "trial.sensor_preset": ("precise", "standard", "fast"),
+    "ga.selection": SELECTION_SCHEMES,
 }
 
 
@@ -206,6 +212,10 @@ def _check_consistency(cfg: ExperimentConfig, source: str) -> None:
         raise ConfigError(f"{source}: 'camera.width' and 'camera.height' must be multiples of 'camera.grid'")
     if cam.grid != 5:
         raise ConfigError(f"{source}: 'camera.grid' must be 5: the network has 25 sensor neurons")
+    for f in dataclasses.fields(cfg.genes):
+        lo, hi = getattr(cfg.genes, f.name)
+        if not lo <= hi:
+            raise ConfigError(f"{source}: 'genes.{f.name}' must be [low, high] with low <= high, got {[lo, hi]}")
     lo, hi = cfg.genes.tau
     if not 0 < lo <= hi:
         raise ConfigError(f"{source}: 'genes.tau' must satisfy 0 < low <= high, got {cfg.genes.tau}")
@@ -213,10 +223,28 @@ def _check_consistency(cfg: ExperimentConfig, source: str) -> None:
         raise ConfigError(f"{source}: 'genes.tau' low = {lo} is below 'robot.step_s' = {cfg.robot.step_s}: forward Euler would be unstable")
 
 
+def _expand_legacy_gene_keys(genes: dict, source: str) -> dict:
+    """A ``[genes]`` table of a config written before ranges were per layer: ``weight`` (``bias``)
+    stands for all three weight (bias) ranges, so the recorded runs still load as they were."""
+    genes = dict(genes)
+    for legacy, per_layer in LEGACY_GENE_KEYS.items():
+        if legacy not in genes:
+            continue
+        clash = [k for k in per_layer if k in genes]
+        if clash:
+            raise ConfigError(f"{source}: 'genes.{legacy}' (one range for all layers) and 'genes.{clash[0]}' "
+                              f"are both given; use the per-layer keys only")
+        value = genes.pop(legacy)
+        genes.update({k: value for k in per_layer})
+    return genes
+
+
 def config_from_dict(data: dict, source: str = "<config>") -> ExperimentConfig:
     """Validate a (possibly partial) nested dict against :class:`ExperimentConfig`."""
     data = dict(data)
     data.pop("roadevo_version", None)  # written into saved configs for the record
+    if isinstance(data.get("genes"), dict):
+        data["genes"] = _expand_legacy_gene_keys(data["genes"], source)
     cfg = _build(ExperimentConfig, data, "", source)
     _check_consistency(cfg, source)
     return cfg

@@ -22,8 +22,37 @@ def test_decode_ranges():
     assert lo.gain == 1.0 and hi.gain == 13.0 and lo.bias_input == -4 and hi.bias_output == 4
     mid = decode(np.full(N_GENES, 0.5))
     assert math.isclose(mid.tau[0], math.sqrt(0.2 * 100.0))  # log-linear: geometric mean at 0.5
-    custom = decode(np.ones(N_GENES), GeneRanges(weight=(-1.0, 2.0)))
-    assert np.all(custom.w_hh == 2.0)
+    custom = decode(np.ones(N_GENES), GeneRanges(weight_hidden=(-1.0, 2.0)))
+    assert np.all(custom.w_hh == 2.0) and np.all(custom.w_in == 4.0) and np.all(custom.w_out == 4.0)
+
+
+LAB = GeneRanges(weight_input=(-8.0, 8.0), weight_hidden=(-10.0, 10.0), weight_output=(-10.0, 10.0),
+                 bias_input=(-4.0, 4.0), bias_hidden=(-5.0, 5.0), bias_output=(-5.0, 5.0),
+                 tau=(0.1, 10.0**0.8), gain=(1.0, 13.0))
+
+
+def test_per_layer_ranges_by_hand():
+    """The lab's reading (READING.md): each layer's genes land in its own range; other layers untouched."""
+    g = np.full(N_GENES, 0.25)
+    net = decode(g, LAB)
+    assert np.all(net.w_in == -4.0)  # -8 + 16 * 0.25
+    assert np.all(net.w_hh == -5.0) and np.all(net.w_out == -5.0)  # -10 + 20 * 0.25
+    assert net.bias_input == -2.0 and np.all(net.bias_hidden == -2.5) and net.bias_output == -2.5
+    assert net.gain == 4.0
+    # tau = 10^(-1 + 1.8 gene), the lab's pow(10, low + high * gene) with low = -1, high = 1.8
+    assert np.allclose(net.tau, 10.0 ** (-1.0 + 1.8 * 0.25), rtol=1e-12)
+    assert np.allclose(decode(np.ones(N_GENES), LAB).tau, 10.0**0.8) and np.allclose(decode(np.zeros(N_GENES), LAB).tau, 0.1)
+
+
+def test_each_gene_follows_its_own_layer_range():
+    """Change one layer's range: exactly that layer's decoded genes change."""
+    g = np.random.default_rng(3).random((2, N_GENES))
+    base = decode_batch(g)
+    for (_, lo, hi, name) in ctrnn.layout_table():
+        field = name.split(" ")[0]
+        changed = decode_batch(g, GeneRanges(**{field: (0.5, 0.75) if field == "tau" else (-1.0, 1.0)}))
+        differs = np.any(changed != base, axis=0)
+        assert np.all(differs[lo:hi]) and not np.any(np.delete(differs, np.arange(lo, hi))), name
 
 
 def test_decode_batch_matches_decode_in_genome_layout():

@@ -118,3 +118,24 @@ def test_environments_sharing_a_world_share_its_map_with_identical_results():
     assert shared.sensor.maps.n_worlds == 1
     separate = np.stack([TrialEngine([e]).run(genomes).fitness[:, 0] for e in envs], axis=1)
     assert np.array_equal(shared.run(genomes).fitness, separate)
+
+
+def test_milder_noise_reading_matches_oracle_and_narrows_the_draws(six_environments):
+    """trial.noise_amplitude: the engine's noise channel equals the oracle's and lies in
+    [0.5 - a/2, 0.5 + a/2]; with a straight-driving genome the mixed input is seen in the trace."""
+    settings = TrialSettings(noise_amplitude=0.2)
+    g = straight_driver_genome()
+    env = six_environments[0]
+    res = TrialEngine([env], settings).run(g[None], trace=True)
+    summary, trace = oracle_trial(g, env, settings)
+    n = res.steps[0, 0]
+    assert n == summary["steps"] and n > 5
+    assert np.allclose(res.trace[0, 0, :n], trace, atol=1e-9)
+    from roadevo._random import noise_channel_value, uniform_at_numpy
+
+    u = uniform_at_numpy(env.noise_seed, np.arange(1000))
+    v = noise_channel_value(u, 0.2)
+    assert v.min() >= 0.4 and v.max() < 0.6 and abs(v.mean() - 0.5) < 0.01
+    assert noise_channel_value(u, 1.0) is u  # the default reading: the draw itself
+    harsh = TrialEngine([env]).run(g[None], trace=True)
+    assert not np.array_equal(harsh.trace[0, 0, :n, 11:], res.trace[0, 0, :n, 11:])

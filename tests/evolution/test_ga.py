@@ -96,3 +96,67 @@ def test_same_seed_same_bits(seed):
     a = next_generation(np.random.default_rng(seed), pop, f, GAParams())
     b = next_generation(np.random.default_rng(seed), pop, f, GAParams())
     assert np.array_equal(a, b)
+
+
+# --- proportional-above-baseline selection (the lab's roulette, READING.md) -------------------
+
+from roadevo.evolution.ga import proportional_above_baseline_probabilities  # noqa: E402
+
+
+def test_proportional_above_baseline_by_hand():
+    """Fitness 10, 7, 4, 4, 1 with 3 parents: baseline = the 4th best = 4, weights 6, 3, 0."""
+    p = proportional_above_baseline_probabilities(np.array([10.0, 7.0, 4.0, 4.0, 1.0]), 3)
+    assert np.allclose(p, [6 / 9, 3 / 9, 0.0])
+    # nothing left out: plain fitness-proportional
+    assert np.allclose(proportional_above_baseline_probabilities(np.array([3.0, 1.0]), 2), [0.75, 0.25])
+    # a flat top has no usable weights: the caller draws uniformly from the whole population
+    assert proportional_above_baseline_probabilities(np.full(6, 250.0), 3) is None
+
+
+def test_proportional_nonfinite_baseline_and_parents():
+    p = proportional_above_baseline_probabilities(np.array([5.0, np.nan, 2.0, np.nan]), 2)
+    assert np.allclose(p, [1.0, 0.0])  # baseline NaN -> lowest finite (2); the NaN parent gets nothing
+
+
+def test_proportional_selection_statistics():
+    """One outstanding genotype over a flat population gets most of the children (unlike linear ranking)."""
+    rng = np.random.default_rng(11)
+    f = np.full(60, 250.0) + rng.normal(0, 1.0, 60)
+    f[17] = 600.0
+    order = rank(f)
+    picks = select_parents(np.random.default_rng(12), order, 30, 200_000, f, "proportional-above-baseline")
+    assert set(np.unique(picks)) <= set(order[:30])
+    p = proportional_above_baseline_probabilities(f[order], 30)
+    counts = np.array([np.mean(picks == order[r]) for r in range(30)])
+    assert np.allclose(counts, p, atol=0.003)
+    assert counts[0] > 0.5  # the outlier; linear ranking would give the best 30/465 ~ 6.5 %
+    linear = select_parents(np.random.default_rng(12), order, 30, 200_000)
+    assert abs(np.mean(linear == 17) - 30 / 465) < 0.003
+
+
+def test_proportional_flat_population_draws_uniformly_from_all():
+    f = np.full(60, 250.0)
+    picks = select_parents(np.random.default_rng(13), rank(f), 30, 120_000, f, "proportional-above-baseline")
+    counts = np.bincount(picks, minlength=60) / picks.size
+    assert np.allclose(counts, 1 / 60, atol=0.002)
+
+
+def test_linear_ranking_default_is_unchanged_bitwise():
+    """The default scheme draws exactly what the GA drew before schemes existed."""
+    rng = np.random.default_rng(4)
+    pop, f = rng.random((60, 243)), rng.normal(size=60)
+    a = next_generation(np.random.default_rng(9), pop, f, GAParams())
+    order = rank(f)
+    r = np.random.default_rng(9)
+    p = linear_ranking_probabilities(30)
+    mothers = pop[order[r.choice(30, size=57, p=p)]]
+    fathers = pop[order[r.choice(30, size=57, p=p)]]
+    crossed = r.random(57) < 0.3
+    children = np.where(crossed[:, None], one_point_crossover(r, mothers, fathers), mothers)
+    children = gaussian_mutation(r, children, 0.05, 0.1)
+    assert np.array_equal(a, np.concatenate([pop[order[:3]], children]))
+
+
+def test_unknown_scheme_is_refused():
+    with pytest.raises(ValueError, match="linear-ranking"):
+        select_parents(np.random.default_rng(0), np.arange(4), 2, 3, np.arange(4.0), "tournament")

@@ -39,16 +39,35 @@ N_GENES = 243
 
 @dataclass(frozen=True)
 class GeneRanges:
-    """How a gene in [0, 1] maps to a network parameter (READING.md defaults)."""
+    """How a gene in [0, 1] maps to a network parameter, per layer (READING.md).
 
-    weight: tuple[float, float] = (-4.0, 4.0)
-    """Connection weights, linear."""
-    bias: tuple[float, float] = (-4.0, 4.0)
-    """Biases β_i, β_I, β_O, linear."""
+    The defaults are roadevo's first reading (every weight and bias in [−4, 4]); the research
+    group's own simulator uses other ranges per layer (``experiments/readings/``)."""
+
+    weight_input: tuple[float, float] = (-4.0, 4.0)
+    """Sensor→hidden connection weights, linear."""
+    weight_hidden: tuple[float, float] = (-4.0, 4.0)
+    """Hidden→hidden connection weights (self-connections included), linear."""
+    weight_output: tuple[float, float] = (-4.0, 4.0)
+    """Hidden→output connection weights, linear."""
+    bias_input: tuple[float, float] = (-4.0, 4.0)
+    """The sensor neurons' shared bias β_I, linear."""
+    bias_hidden: tuple[float, float] = (-4.0, 4.0)
+    """The hidden neurons' biases β_i, linear."""
+    bias_output: tuple[float, float] = (-4.0, 4.0)
+    """The output neurons' shared bias β_O, linear."""
     tau: tuple[float, float] = (0.2, 100.0)
-    """Decay constants τ, log-linear (lower bound ΔT keeps forward Euler stable)."""
+    """Decay constants τ, log-linear: τ = low·(high/low)^gene (low ≥ ΔT keeps forward Euler stable)."""
     gain: tuple[float, float] = (1.0, 13.0)
     """Sensor gain g, linear."""
+
+
+LEGACY_GENE_KEYS = {
+    "weight": ("weight_input", "weight_hidden", "weight_output"),
+    "bias": ("bias_input", "bias_hidden", "bias_output"),
+}
+"""Keys of configs written before the ranges were per layer: one range for every weight
+(every bias), still accepted in a ``[genes]`` table and expanded to the per-layer keys."""
 
 
 @dataclass(frozen=True)
@@ -75,16 +94,16 @@ def decode(genome: np.ndarray, ranges: GeneRanges = GeneRanges()) -> Network:
     g = np.asarray(genome, dtype=np.float64)
     if g.shape != (N_GENES,):
         raise ValueError(f"a genome has {N_GENES} genes, got shape {g.shape}")
-    lo, hi = ranges.tau
+    p = decode_batch(g[None, :], ranges)[0]
     return Network(
-        w_in=_lin(g[W_IN], ranges.weight).reshape(N_INPUTS, N_HIDDEN),
-        w_hh=_lin(g[W_HH], ranges.weight).reshape(N_HIDDEN, N_HIDDEN),
-        w_out=_lin(g[W_OUT], ranges.weight).reshape(N_HIDDEN, N_OUTPUTS),
-        tau=lo * (hi / lo) ** g[TAU],
-        bias_hidden=_lin(g[BIAS_HIDDEN], ranges.bias),
-        bias_input=float(_lin(g[BIAS_INPUT], ranges.bias)),
-        bias_output=float(_lin(g[BIAS_OUTPUT], ranges.bias)),
-        gain=float(_lin(g[GAIN], ranges.gain)),
+        w_in=p[W_IN].reshape(N_INPUTS, N_HIDDEN),
+        w_hh=p[W_HH].reshape(N_HIDDEN, N_HIDDEN),
+        w_out=p[W_OUT].reshape(N_HIDDEN, N_OUTPUTS),
+        tau=p[TAU],
+        bias_hidden=p[BIAS_HIDDEN],
+        bias_input=float(p[BIAS_INPUT]),
+        bias_output=float(p[BIAS_OUTPUT]),
+        gain=float(p[GAIN]),
     )
 
 
@@ -95,11 +114,14 @@ def decode_batch(genomes: np.ndarray, ranges: GeneRanges = GeneRanges()) -> np.n
     if g.ndim != 2 or g.shape[1] != N_GENES:
         raise ValueError(f"genomes must be (n, {N_GENES}), got {g.shape}")
     out = np.empty_like(g)
-    out[:, :228] = _lin(g[:, :228], ranges.weight)
+    for part, lo_hi in (
+        (W_IN, ranges.weight_input), (W_HH, ranges.weight_hidden), (W_OUT, ranges.weight_output),
+        (BIAS_HIDDEN, ranges.bias_hidden), (BIAS_INPUT, ranges.bias_input), (BIAS_OUTPUT, ranges.bias_output),
+        (GAIN, ranges.gain),
+    ):
+        out[:, part] = _lin(g[:, part], lo_hi)
     lo, hi = ranges.tau
     out[:, TAU] = lo * (hi / lo) ** g[:, TAU]
-    out[:, 234:242] = _lin(g[:, 234:242], ranges.bias)
-    out[:, GAIN] = _lin(g[:, GAIN], ranges.gain)
     return out
 
 
@@ -129,15 +151,15 @@ def motor_and_colour(f_out: np.ndarray) -> tuple[float, float, float, float, flo
 
 
 def layout_table() -> list[tuple[str, int, int, str]]:
-    """(name, first gene, last gene + 1, mapping) for docs and tests."""
+    """(name, first gene, last gene + 1, the GeneRanges field that maps it) for docs and tests."""
     return [
-        ("w sensor->hidden (25x6, row = sensor)", 0, 150, "weight"),
-        ("w hidden->hidden (6x6, row = source)", 150, 186, "weight"),
-        ("w hidden->output (6x7, row = source)", 186, 228, "weight"),
-        ("tau hidden (6)", 228, 234, "tau, log-linear"),
-        ("bias hidden (6)", 234, 240, "bias"),
-        ("bias sensors beta_I", 240, 241, "bias"),
-        ("bias outputs beta_O", 241, 242, "bias"),
+        ("w sensor->hidden (25x6, row = sensor)", 0, 150, "weight_input"),
+        ("w hidden->hidden (6x6, row = source)", 150, 186, "weight_hidden"),
+        ("w hidden->output (6x7, row = source)", 186, 228, "weight_output"),
+        ("tau hidden (6)", 228, 234, "tau (log-linear)"),
+        ("bias hidden (6)", 234, 240, "bias_hidden"),
+        ("bias sensors beta_I", 240, 241, "bias_input"),
+        ("bias outputs beta_O", 241, 242, "bias_output"),
         ("gain g", 242, 243, "gain"),
     ]
 

@@ -29,7 +29,7 @@ import math
 
 import numpy as np
 
-from roadevo._random import uniform_at_numpy
+from roadevo._random import noise_channel_value, uniform_at_numpy
 from roadevo.camera.camera import Camera
 from roadevo.camera.sensor import FastSensor, build_sensor_maps
 from roadevo.errors import OptionalDependencyError
@@ -49,13 +49,15 @@ class RoadFollowingEnv(gym.Env):
     metadata = {"render_modes": ["rgb_array"], "render_fps": 5}
 
     def __init__(self, max_steps: int = 180, sensor_preset: str = "standard", render_mode: str | None = None,
-                 robot: RobotParams = RobotParams(), fitness: FitnessParams = FitnessParams(), camera: Camera = Camera()):
+                 robot: RobotParams = RobotParams(), fitness: FitnessParams = FitnessParams(), camera: Camera = Camera(),
+                 noise_amplitude: float = 1.0):
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         self.max_steps = int(max_steps)
         self.sensor_preset = sensor_preset
         self.render_mode = render_mode
         self.robot, self.fitness, self.camera = robot, fitness, camera
+        self.noise_amplitude = float(noise_amplitude)
         self.observation_space = spaces.Box(0.0, 1.0, (camera.grid * camera.grid, 3), np.float64)
         self.action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
         self._sensor = None
@@ -63,7 +65,8 @@ class RoadFollowingEnv(gym.Env):
     def _observe(self) -> np.ndarray:
         raw = self._sensor.read(np.zeros(1, np.int64), np.array([self._pose]))[0]
         if self._scene.noise_channel >= 0:
-            raw[:, self._scene.noise_channel] = uniform_at_numpy(self._noise_seed, self._t * raw.shape[0] + np.arange(raw.shape[0]))
+            raw[:, self._scene.noise_channel] = noise_channel_value(
+                uniform_at_numpy(self._noise_seed, self._t * raw.shape[0] + np.arange(raw.shape[0])), self.noise_amplitude)
         return np.clip(raw, 0.0, 1.0)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):

@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from roadevo._random import uniform_at_numpy
+from roadevo._random import noise_channel_value, uniform_at_numpy
 from roadevo.camera.sensor import sense_numpy
 from roadevo.controller.ctrnn import decode, euler_step, motor_and_colour, outputs
 from roadevo.evolution.engine import NONFINITE_TRIAL_FITNESS, TRACE_COLUMNS, Environment, TrialEngine, TrialSettings
@@ -37,7 +37,8 @@ def oracle_trial(genome: np.ndarray, env: Environment, settings: TrialSettings =
     for t in range(settings.max_steps):
         raw = sense_numpy(sensor, 0, (x, y, heading))
         if env.scene.noise_channel >= 0:
-            raw[:, env.scene.noise_channel] = uniform_at_numpy(env.noise_seed, t * 25 + np.arange(25))
+            raw[:, env.scene.noise_channel] = noise_channel_value(uniform_at_numpy(env.noise_seed, t * 25 + np.arange(25)),
+                                                                 settings.noise_amplitude)
         mixed = raw @ np.array([alpha, beta, gamma])
         hidden = euler_step(net, hidden, mixed, robot.step_s)
         m_left, m_right, a2, b2, g2 = motor_and_colour(outputs(net, hidden))

@@ -20,7 +20,7 @@ import numba
 import numpy as np
 
 from roadevo._jit import njit_parallel, njit_serial
-from roadevo._random import uniform_at
+from roadevo._random import noise_channel_value_jit, uniform_at
 from roadevo.camera.camera import Camera
 from roadevo.camera.sensor import PRESETS, FastSensor, build_sensor_maps, sense_one
 from roadevo.controller.ctrnn import GeneRanges, N_GENES, N_HIDDEN, N_INPUTS, N_OUTPUTS, decode_batch
@@ -67,6 +67,8 @@ class TrialSettings:
     perception: str = "dynamic"
     """'dynamic' (α, β, γ from the network every step), 'grey' (1/3 each) or 'fixed'
     (the network's initial α, β, γ, set by its genes, held for the whole trial)."""
+    noise_amplitude: float = 1.0
+    """The noise channel's draws are U(0.5 − a/2, 0.5 + a/2) (1: U(0, 1))."""
 
 
 PERCEPTION_MODES = {"dynamic": 0, "grey": 1, "fixed": 2}
@@ -130,7 +132,7 @@ def _outputs(p, f_hid, f_out):
 
 
 @njit_serial
-def run_trial(p, world, x, y, heading, noise_seed, noise_channel, centres, d_ref, max_steps, s_max, track, step_s,
+def run_trial(p, world, x, y, heading, noise_seed, noise_channel, noise_amplitude, centres, d_ref, max_steps, s_max, track, step_s,
               radius, h_reward, t_norm, eta, lam, stop_at_penultimate, perception,
               texels, road_table, ground_table, texel_m, kx, ky, kw, kcell, level_start, sky_tab, result, trace):
     """One robot, one environment whose map is ``world``. ``p``: decoded parameters (243,) in genome layout.
@@ -163,7 +165,7 @@ def run_trial(p, world, x, y, heading, noise_seed, noise_channel, centres, d_ref
         if noise_channel >= 0:
             base = np.uint64(t) * np.uint64(N_INPUTS)
             for c in range(N_INPUTS):
-                raw[c, noise_channel] = uniform_at(noise_seed, base + np.uint64(c))
+                raw[c, noise_channel] = noise_channel_value_jit(uniform_at(noise_seed, base + np.uint64(c)), noise_amplitude)
         for c in range(N_INPUTS):
             value = alpha * raw[c, 0] + beta * raw[c, 1] + gamma * raw[c, 2]
             f_in[c] = _sigmoid(gain * value + p[240])
@@ -230,7 +232,7 @@ def run_trial(p, world, x, y, heading, noise_seed, noise_channel, centres, d_ref
 
 
 @njit_parallel
-def _run_trials(params, genome_of, env_of, starts, noise_seeds, noise_channels, centres_all, tile_start, d_ref,
+def _run_trials(params, genome_of, env_of, starts, noise_seeds, noise_channels, noise_amplitude, centres_all, tile_start, d_ref,
                 max_steps, s_max, track, step_s, radius, h_reward, t_norm, eta, lam, stop_at_penultimate, perception,
                 texels, road_table, ground_table, texel_m, kx, ky, kw, kcell, level_start, sky_tabs, sky_of_world, world_of_env, results, traces):
     n = genome_of.shape[0]
@@ -239,7 +241,7 @@ def _run_trials(params, genome_of, env_of, starts, noise_seeds, noise_channels, 
         e = env_of[i]
         trace = traces[i] if record else traces[0:0, 0]
         w = world_of_env[e]
-        run_trial(params[genome_of[i]], w, starts[e, 0], starts[e, 1], starts[e, 2], noise_seeds[e], noise_channels[e],
+        run_trial(params[genome_of[i]], w, starts[e, 0], starts[e, 1], starts[e, 2], noise_seeds[e], noise_channels[e], noise_amplitude,
                   centres_all[tile_start[e] : tile_start[e + 1]], d_ref[e], max_steps, s_max, track, step_s, radius,
                   h_reward, t_norm, eta, lam, stop_at_penultimate, perception,
                   texels, road_table, ground_table, texel_m[w], kx, ky, kw, kcell, level_start, sky_tabs[sky_of_world[w]],
@@ -313,7 +315,7 @@ class TrialEngine:
         with numba.parallel_chunksize(1):  # trials end at different times: hand them out one by one
             _run_trials(
                 params, np.ascontiguousarray(genome_of, np.int64), np.ascontiguousarray(env_of, np.int64), self._starts,
-                self._noise_seeds, self._noise_channels, self._centres, self._tile_start, self._d_ref,
+                self._noise_seeds, self._noise_channels, float(s.noise_amplitude), self._centres, self._tile_start, self._d_ref,
                 steps, s.robot.max_wheel_speed_mm_s, s.robot.track_m, s.robot.step_s, s.on_road_radius_m,
                 f.distance_reward, float(f.normaliser_steps), f.first_tile_factor, f.stayed_on_road_factor, s.stop_at_penultimate,
                 PERCEPTION_MODES[s.perception],

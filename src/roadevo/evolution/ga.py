@@ -11,6 +11,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+SELECTION_SCHEMES = ("linear-ranking", "proportional-above-baseline")
+"""How parents are drawn from the best ``parents`` genotypes (``GAParams.selection``)."""
+
 
 @dataclass(frozen=True)
 class GAParams:
@@ -28,6 +31,12 @@ class GAParams:
     """Per-gene probability of a Gaussian offset."""
     mutation_sigma: float = 0.1
     """Standard deviation of that offset."""
+    selection: str = "linear-ranking"
+    """How the best ``parents`` are drawn: 'linear-ranking' (rank r of P drawn with weight
+    P − r; roadevo's first reading of the paper's "linear ranking") or
+    'proportional-above-baseline' (the paper's "fitness-proportional selection from the 30
+    best" as this group's simulator code does it: roulette with weight F_i − F of the best
+    genotype left out)."""
 
 
 def rank(fitness: np.ndarray) -> np.ndarray:
@@ -43,10 +52,44 @@ def linear_ranking_probabilities(n_parents: int) -> np.ndarray:
     return w / w.sum()
 
 
-def select_parents(rng: np.random.Generator, order: np.ndarray, n_parents: int, n_draws: int) -> np.ndarray:
-    """Draw ``n_draws`` parent indices from the best ``n_parents`` of ``order`` by linear ranking."""
-    ranks = rng.choice(n_parents, size=n_draws, p=linear_ranking_probabilities(n_parents))
-    return order[ranks]
+def proportional_above_baseline_probabilities(sorted_fitness: np.ndarray, n_parents: int) -> np.ndarray | None:
+    """Selection probability of each of the best ``n_parents`` (``sorted_fitness``: the whole
+    population's fitness, best first): proportional to F_r − F_b, where F_b is the fitness of
+    the best genotype left out (0 when none is: plain fitness-proportional). None when those
+    weights sum to nothing usable (a flat top), where the lab's roulette falls back to a
+    uniform draw over the whole population.
+
+    A non-finite baseline (a left-out genotype whose fitness is NaN or ±inf) is replaced by
+    the lowest finite fitness, and non-finite parents get weight 0."""
+    f = np.asarray(sorted_fitness, dtype=np.float64)
+    finite = np.isfinite(f)
+    if n_parents < f.size:
+        baseline = f[n_parents] if finite[n_parents] else (f[finite].min() if finite.any() else 0.0)
+    else:
+        baseline = 0.0
+    w = np.where(finite[:n_parents], f[:n_parents] - baseline, 0.0)
+    w = np.maximum(w, 0.0)
+    total = w.sum()
+    if not (np.isfinite(total) and total > 0.0):
+        return None
+    return w / total
+
+
+def select_parents(rng: np.random.Generator, order: np.ndarray, n_parents: int, n_draws: int,
+                   fitness: np.ndarray | None = None, scheme: str = "linear-ranking") -> np.ndarray:
+    """Draw ``n_draws`` parent indices from the best ``n_parents`` of ``order`` (best first) by
+    ``scheme`` (see :data:`SELECTION_SCHEMES`; the proportional scheme needs ``fitness``)."""
+    if scheme == "linear-ranking":
+        ranks = rng.choice(n_parents, size=n_draws, p=linear_ranking_probabilities(n_parents))
+        return order[ranks]
+    if scheme == "proportional-above-baseline":
+        if fitness is None:
+            raise ValueError("proportional-above-baseline selection needs the fitness")
+        p = proportional_above_baseline_probabilities(np.asarray(fitness, dtype=np.float64)[order], n_parents)
+        if p is None:
+            return order[rng.integers(0, order.size, size=n_draws)]
+        return order[rng.choice(n_parents, size=n_draws, p=p)]
+    raise ValueError(f"unknown selection scheme {scheme!r}: expected one of {', '.join(SELECTION_SCHEMES)}")
 
 
 def one_point_crossover(rng: np.random.Generator, first: np.ndarray, second: np.ndarray) -> np.ndarray:
@@ -70,13 +113,13 @@ def initial_population(rng: np.random.Generator, params: GAParams, genes: int) -
 
 
 def next_generation(rng: np.random.Generator, population: np.ndarray, fitness: np.ndarray, params: GAParams) -> np.ndarray:
-    """Elites unchanged, then children of the best ``parents`` (crossover with probability
+    """Elites unchanged, then children of the best ``parents`` drawn by ``params.selection`` (crossover with probability
     ``crossover_rate``, else a copy of one parent), all children mutated."""
     order = rank(fitness)
     n_children = params.population - params.elites
     elites = population[order[: params.elites]]
-    mothers = population[select_parents(rng, order, params.parents, n_children)]
-    fathers = population[select_parents(rng, order, params.parents, n_children)]
+    mothers = population[select_parents(rng, order, params.parents, n_children, fitness, params.selection)]
+    fathers = population[select_parents(rng, order, params.parents, n_children, fitness, params.selection)]
     crossed = rng.random(n_children) < params.crossover_rate
     children = np.where(crossed[:, None], one_point_crossover(rng, mothers, fathers), mothers)
     children = gaussian_mutation(rng, children, params.mutation_rate, params.mutation_sigma)
