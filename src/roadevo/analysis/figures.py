@@ -94,3 +94,31 @@ def figure6(data: list[dict], path: str | Path) -> None:
     ax.legend(fontsize="small", ncol=max(1, n), loc="upper right")
     fig.tight_layout()
     _save(fig, path)
+
+
+CHANNEL_NAMES = ("α (red)", "β (green)", "γ (blue)")
+CHANNEL_RGB = ("#e53935", "#43a047", "#1e88e5")
+
+
+def colour_over_time_figure(label: str, strategies: list, path: str | Path, step_s: float = 0.2) -> None:
+    """α, β, γ over time in each colour scene, averaged over that scene's trials still running
+    (``roadevo.evaluation.perception.SceneStrategy``), with each scene's noise channel marked."""
+    fig = Figure(figsize=(4.0 * len(strategies), 3.4), layout="constrained")
+    axes = np.atleast_1d(fig.subplots(1, len(strategies), sharey=True))
+    for ax, s in zip(axes, strategies):
+        w = s.weights_over_time
+        last = int(np.flatnonzero(np.isfinite(w[:, 0]))[-1]) + 1 if np.isfinite(w[:, 0]).any() else 1
+        t = np.arange(last) * step_s
+        for ch in range(3):
+            noise = ch == s.noise_channel
+            ax.plot(t, w[:last, ch], color=CHANNEL_RGB[ch], lw=2.2 if not noise else 1.2, ls=":" if noise else "-",
+                    label=CHANNEL_NAMES[ch] + (" = noise" if noise else ""))
+        ax.set_title(f"scene {s.scene}: noise weight {s.noise_weight:.2f}, success {s.success_pct:.0f} %\n"
+                     f"mix settles after {s.settle_step_median:g} steps (median of {s.trials})", fontsize=9)
+        ax.set_xlabel("time (s)")
+        ax.set_ylim(0, 1)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, loc="upper right")
+    axes[0].set_ylabel("colour weight (mean over trials)")
+    fig.suptitle(f"Colour perception of agent {label} over its Test I trials", fontsize=10)
+    _save(fig, path)

@@ -1,0 +1,86 @@
+"""Dynamic colour perception, measured (issue 10, item 4): for each run's best agent, per scene,
+the mean weight of the noise channel and of each informative channel over its Test I trials,
+how fast the mix settles, a figure of alpha, beta, gamma over time, and how many runs produce an
+agent that gives the noise channel <= 0.2 in every scene (which no fixed mix can).
+
+    python experiments/colour_perception.py RUN_DIR... --test1 TEST1_DIR --out DIR
+
+The agent of a run is its best Test I agent in TEST1_DIR/test1.csv (most successes; ties: the
+earlier listed), or without --test1 the run's fittest generation. Writes DIR/perception.csv,
+DIR/perception.md and DIR/colour-over-time-AGENT.png.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+from collections import defaultdict
+from pathlib import Path
+
+from roadevo.analysis.figures import colour_over_time_figure
+from roadevo.evaluation.agents import load_agent, run_config, run_label
+from roadevo.evaluation.outcomes import wilson_interval
+from roadevo.evaluation.perception import NOISE_WEIGHT_LIMIT, colour_strategy, perceives_dynamically
+
+
+def best_test1_generation(test1_csv: Path) -> dict[str, int]:
+    """Run label -> generation of its agent with the most Test I successes."""
+    wins: dict[tuple[str, int], int] = defaultdict(int)
+    order = []
+    with open(test1_csv, newline="") as f:
+        for row in csv.DictReader(f):
+            key = (row["run"], int(row["generation"]))
+            if key not in wins:
+                order.append(key)
+            wins[key] += int(row["success"])
+    best: dict[str, tuple[int, int]] = {}
+    for run, gen in order:
+        if run not in best or wins[(run, gen)] > best[run][1]:
+            best[run] = (gen, wins[(run, gen)])
+    return {run: gen for run, (gen, _) in best.items()}
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("runs", nargs="+", type=Path, help="run directories")
+    ap.add_argument("--test1", type=Path, help="a `roadevo test1` output directory holding these runs")
+    ap.add_argument("--out", type=Path, default=Path("perception"))
+    args = ap.parse_args(argv)
+    chosen = best_test1_generation(args.test1 / "test1.csv") if args.test1 else {}
+    args.out.mkdir(parents=True, exist_ok=True)
+    rows, dynamic = [], 0
+    for run in args.runs:
+        agent = load_agent(run, chosen.get(run_label(run)))
+        strategies = colour_strategy(agent)
+        dynamic += perceives_dynamically(strategies)
+        colour_over_time_figure(agent.label, strategies, args.out / f"colour-over-time-{agent.label}.png",
+                                run_config(agent).robot.step_s)
+        for s in strategies:
+            informative = [c for c in range(3) if c != s.noise_channel]
+            rows.append(dict(agent=agent.label, scene=s.scene, noise_channel="RGB"[s.noise_channel],
+                             alpha=round(s.mean_weights[0], 3), beta=round(s.mean_weights[1], 3), gamma=round(s.mean_weights[2], 3),
+                             noise_weight=round(s.noise_weight, 3),
+                             informative_weights=" / ".join(f"{'RGB'[c]} {s.mean_weights[c]:.2f}" for c in informative),
+                             settle_steps_median=s.settle_step_median, success_pct=round(s.success_pct, 1),
+                             dynamic=int(perceives_dynamically(strategies))))
+        print(f"{agent.label}: noise weights " + ", ".join(f"scene {s.scene} {s.noise_weight:.2f}" for s in strategies)
+              + f"; success " + ", ".join(f"{s.success_pct:.0f} %" for s in strategies))
+    with open(args.out / "perception.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]), lineterminator="\n")
+        w.writeheader()
+        w.writerows(rows)
+    n = len(args.runs)
+    lo, hi = wilson_interval(dynamic, n)
+    lines = ["| agent | scene | noise channel | α | β | γ | noise weight | settles after (steps, median) | Test I success % |",
+             "|---|---:|---|---:|---:|---:|---:|---:|---:|"]
+    lines += [f"| {r['agent']} | {r['scene']} | {r['noise_channel']} | {r['alpha']:.2f} | {r['beta']:.2f} | {r['gamma']:.2f} | "
+              f"{r['noise_weight']:.2f} | {r['settle_steps_median']:g} | "
+              f"{r['success_pct']:.1f} |" for r in rows]
+    lines += ["", f"Runs whose agent gives the noise channel <= {NOISE_WEIGHT_LIMIT} in every scene: {dynamic} of {n} "
+              f"(95 % interval {lo:.2f}–{hi:.2f})."]
+    (args.out / "perception.md").write_text("\n".join(lines) + "\n")
+    print(lines[-1])
+
+
+if __name__ == "__main__":
+    main()

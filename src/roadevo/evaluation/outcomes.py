@@ -1,0 +1,83 @@
+"""What a run achieved, from its records alone: did it escape the blind driver, and when.
+
+The blind full-speed driver — the local optimum where most runs of the paper's config stop —
+scores 250–330 on the paper's fitness (docs/results.md): it drives straight at S_max until
+the road bends away. The rules below judge a run by its *best* individual of each generation,
+on that generation's new roads: the population mean depends on the selection scheme (the lab's
+roulette keeps a varied population whose mean sits near 200 even when its best follow roads),
+the best of each generation does not. These are the rules every campaign summary and results
+table uses; they live here only.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+BLIND_DRIVER_CEILING = 400.0
+"""Best fitness, averaged over ESCAPE_WINDOW generations, above which a run's best individuals
+are no longer blind drivers (the recorded blind runs average 251–320 over their last 100
+generations)."""
+ESCAPE_WINDOW = 50
+"""Generations over which the best fitness is averaged for the escape and follower rules."""
+FOLLOWER_FITNESS = 1000.0
+"""Best fitness, averaged over the last ESCAPE_WINDOW generations, of a run whose best
+individuals follow roads in most of the six environments (a blind driver reaches ~330, an
+agent that stays on the road for the whole trial ~1200–1300)."""
+
+
+@dataclass(frozen=True)
+class RunOutcome:
+    generations: int
+    escaped: bool
+    """The best fitness, averaged over the last ESCAPE_WINDOW generations, is above BLIND_DRIVER_CEILING."""
+    escape_generation: int | None
+    """First generation from which the ESCAPE_WINDOW-generation running mean of the best fitness
+    stays above BLIND_DRIVER_CEILING to the end (None: never)."""
+    follower: bool
+    """The best fitness averaged over the last ESCAPE_WINDOW generations exceeds FOLLOWER_FITNESS."""
+    final_mean: float
+    """Population mean fitness over the last ESCAPE_WINDOW generations."""
+    final_best: float
+    """Best fitness over the last ESCAPE_WINDOW generations."""
+
+
+def running_mean(x: np.ndarray, window: int) -> np.ndarray:
+    """Mean of the last ``window`` values at each position (fewer at the start)."""
+    x = np.asarray(x, dtype=np.float64)
+    c = np.concatenate([[0.0], np.cumsum(x)])
+    idx = np.arange(1, x.size + 1)
+    lo = np.maximum(idx - window, 0)
+    return (c[idx] - c[lo]) / (idx - lo)
+
+
+def run_outcome(records: list[dict], window: int = ESCAPE_WINDOW) -> RunOutcome:
+    """Outcome of one run from its generations.csv rows (``roadevo.evolution.run.read_generations``)."""
+    if not records:
+        raise ValueError("a run with no generations has no outcome")
+    mean = np.array([r["mean_fitness"] for r in records])
+    best = np.array([r["best_fitness"] for r in records])
+    smooth = running_mean(best, window)
+    above = smooth > BLIND_DRIVER_CEILING
+    escape = None
+    if above[-1]:
+        below = np.flatnonzero(~above)
+        escape = int(records[below[-1] + 1]["generation"]) if below.size else int(records[0]["generation"])
+    return RunOutcome(
+        generations=len(records), escaped=bool(above[-1]), escape_generation=escape,
+        follower=bool(best[-window:].mean() > FOLLOWER_FITNESS),
+        final_mean=float(mean[-window:].mean()), final_best=float(best[-window:].mean()),
+    )
+
+
+def wilson_interval(successes: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:
+    """95 % Wilson score interval of a proportion successes / n (sensible for small n and 0 or n)."""
+    if n <= 0:
+        return (math.nan, math.nan)
+    p = successes / n
+    denom = 1 + z * z / n
+    centre = (p + z * z / (2 * n)) / denom
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denom
+    return (max(0.0, centre - half), min(1.0, centre + half))

@@ -1,0 +1,99 @@
+"""Dynamic colour perception, measured: which channels an agent weights in each scene, and how
+fast its mix settles.
+
+Every channel is the noise channel in one colour scene (Table 1). An agent with a fixed mix
+therefore gives the same weight to a channel that is noise in one scene and informative in
+another; an agent that gives the noise channel at most NOISE_WEIGHT_LIMIT in every scene
+cannot be using a fixed mix (the three noise weights of a fixed mix sum to 1). The trials are
+Test I's (``roadevo.evaluation.postevaluation.test1_suite``): 75 per scene, with the run's own
+trial settings made into post-evaluation trials.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from roadevo.evaluation.agents import Agent, run_config
+from roadevo.evaluation.postevaluation import ENV_CHUNK, Test1Trial, postevaluation_settings, test1_suite
+from roadevo.evolution.engine import TRACE_COLUMNS, TrialEngine
+from roadevo.scene.scenes import colour_scene
+from roadevo.scene.world_map import MapBuffer
+
+NOISE_WEIGHT_LIMIT = 0.2
+"""Largest mean noise-channel weight, in every scene, of an agent counted as perceiving dynamically."""
+SETTLE_TOLERANCE = 0.05
+"""A mix has settled once every weight stays within this distance of its mean over the trial's second half."""
+WEIGHT_COLUMNS = slice(TRACE_COLUMNS.index("alpha"), TRACE_COLUMNS.index("gamma") + 1)
+
+
+@dataclass(frozen=True)
+class SceneStrategy:
+    """An agent's colour weights in one scene, over that scene's Test I trials."""
+
+    scene: int
+    noise_channel: int
+    trials: int
+    mean_weights: tuple[float, float, float]
+    """α, β, γ averaged over every step of every trial (longer trials count more)."""
+    noise_weight: float
+    """Mean weight of the scene's noise channel."""
+    settle_step_median: float
+    """Median over trials of the step from which the mix stays within SETTLE_TOLERANCE of its
+    late mean (0: settled from the start)."""
+    success_pct: float
+    """Test I success in this scene, from the same trials."""
+    weights_over_time: np.ndarray
+    """(steps, 3): mean α, β, γ at each step over the trials still running (NaN when none is)."""
+
+
+def settle_step(weights: np.ndarray, tolerance: float = SETTLE_TOLERANCE) -> int:
+    """First step from which every weight stays within ``tolerance`` of its mean over the second
+    half of the trial; ``weights``: (steps, 3)."""
+    n = weights.shape[0]
+    if n == 0:
+        return 0
+    late = weights[n // 2 :].mean(axis=0)
+    off = np.flatnonzero(np.max(np.abs(weights - late), axis=1) > tolerance)
+    return int(off[-1] + 1) if off.size else 0
+
+
+def colour_strategy(agent: Agent, trials: list[Test1Trial] | None = None, chunk: int = ENV_CHUNK) -> list[SceneStrategy]:
+    """The agent's strategy in each scene of ``trials`` (default: Test I's 225)."""
+    cfg = run_config(agent)
+    settings = postevaluation_settings(cfg)
+    trials = test1_suite() if trials is None else trials
+    traces, steps, success = [], [], []
+    buffer = MapBuffer()
+    for start in range(0, len(trials), chunk):
+        part = trials[start : start + chunk]
+        engine = TrialEngine([t.environment(cfg.environments.texture_seed) for t in part], settings, cfg.camera, buffer)
+        res = engine.run(agent.genome[None], trace=True)
+        traces.extend(res.trace[0, :, :, WEIGHT_COLUMNS])
+        steps.extend(res.steps[0])
+        success.extend(res.tiles_reached[0] >= np.array([t.road.n_tiles - 2 for t in part]))
+        del engine, res
+    out = []
+    for scene in sorted({t.scene for t in trials}):
+        idx = [i for i, t in enumerate(trials) if t.scene == scene]
+        runs = [traces[i][: steps[i]] for i in idx]
+        every_step = np.concatenate(runs)
+        noise = colour_scene(scene, cfg.environments.texture_seed).noise_channel
+        stacked = np.stack([traces[i] for i in idx])  # rows past a trial's end are NaN
+        running = np.isfinite(stacked).sum(axis=0)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            over_time = np.where(running > 0, np.nansum(stacked, axis=0) / running, np.nan)
+        mean = every_step.mean(axis=0)
+        out.append(SceneStrategy(
+            scene=scene, noise_channel=noise, trials=len(idx), mean_weights=tuple(float(v) for v in mean),
+            noise_weight=float(mean[noise]), settle_step_median=float(np.median([settle_step(r) for r in runs])),
+            success_pct=100.0 * float(np.mean([success[i] for i in idx])), weights_over_time=over_time,
+        ))
+    return out
+
+
+def perceives_dynamically(strategies: list[SceneStrategy], limit: float = NOISE_WEIGHT_LIMIT) -> bool:
+    """True when the noise channel gets at most ``limit`` in every scene (impossible for a fixed mix
+    when ``limit`` < 1/3)."""
+    return all(s.noise_weight <= limit for s in strategies)

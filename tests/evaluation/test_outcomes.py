@@ -1,0 +1,43 @@
+import math
+
+import numpy as np
+import pytest
+
+from roadevo.evaluation.outcomes import BLIND_DRIVER_CEILING, run_outcome, running_mean, wilson_interval
+
+
+def _records(mean, best=None):
+    best = mean if best is None else best
+    return [{"generation": g, "mean_fitness": m, "best_fitness": b} for g, (m, b) in enumerate(zip(mean, best))]
+
+
+def test_wilson_by_hand():
+    lo, hi = wilson_interval(2, 10)  # standard table value: 0.057 .. 0.510
+    assert math.isclose(lo, 0.0567, abs_tol=5e-4) and math.isclose(hi, 0.5098, abs_tol=5e-4)
+    assert math.isclose(wilson_interval(0, 10)[0], 0.0, abs_tol=1e-12) and math.isclose(wilson_interval(10, 10)[1], 1.0)
+    assert all(math.isnan(v) for v in wilson_interval(0, 0))
+
+
+def test_running_mean():
+    assert np.allclose(running_mean([1, 2, 3, 4], 2), [1, 1.5, 2.5, 3.5])
+
+
+def test_blind_run_never_escapes():
+    o = run_outcome(_records([280.0] * 300))
+    assert not o.escaped and o.escape_generation is None and not o.follower
+
+
+def test_escape_generation_is_where_the_running_mean_stays_above():
+    best = [280.0] * 100 + [800.0] * 200  # 50-gen running mean: (50 - k) 280 + k 800 > 50 * 400 from k = 12
+    o = run_outcome(_records([200.0] * 300, best))
+    assert o.escaped and not o.follower  # judged by the best, whatever the population mean
+    expected = next(g for g in range(300) if np.mean(best[max(0, g - 49): g + 1]) > BLIND_DRIVER_CEILING)
+    assert o.escape_generation == expected == 111
+    assert run_outcome(_records([200.0] * 300, [280.0] * 100 + [1100.0] * 200)).follower
+    # a run that escaped and fell back is not escaped
+    assert not run_outcome(_records(best + [280.0] * 100)).escaped
+
+
+def test_no_records_is_an_error():
+    with pytest.raises(ValueError):
+        run_outcome([])
