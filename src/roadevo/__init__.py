@@ -12,3 +12,8 @@ except PackageNotFoundError:  # running from a source tree without install
     __version__ = "0.0.0+unknown"
 
 __all__ = ["__version__"]
+
+from roadevo.envs import register_envs as _register_envs
+
+_register_envs()  # gymnasium.make("roadevo/RoadFollowing-v0") works after `import roadevo`
+

@@ -15,7 +15,7 @@ def test_passes_gymnasium_env_checker():
 
     from roadevo.envs.gymnasium_env import RoadFollowingEnv
 
-    check_env(RoadFollowingEnv(max_steps=20), skip_render_check=True)
+    check_env(RoadFollowingEnv(max_steps=20), skip_render_check=True)  # the registered id with render: below
 
 
 def test_return_equals_engine_fitness_for_a_fixed_policy():
@@ -53,3 +53,59 @@ def test_seeded_resets_are_reproducible():
         ra = a.step([0.5, 0.4])
         rb = b.step([0.5, 0.4])
         assert np.array_equal(ra[0], rb[0]) and ra[1] == rb[1]
+
+
+def test_registered_and_passes_the_env_checker_with_render_check():
+    import roadevo  # noqa: F401
+    from gymnasium.utils.env_checker import check_env
+
+    from roadevo.envs import ENV_ID, MAX_EPISODE_STEPS
+    from roadevo.evolution.engine import TrialSettings
+
+    spec = gym.spec(ENV_ID)
+    assert spec.max_episode_steps == MAX_EPISODE_STEPS == TrialSettings().max_steps
+    assert spec.vector_entry_point == "roadevo.envs.vector_env:RoadFollowingVectorEnv"
+    road = random_road(np.random.default_rng(1), 6, 20.0, "left")
+    env = gym.make(ENV_ID, roads=[road], scene=1, max_steps=20)
+    check_env(env.unwrapped, skip_render_check=False)
+    frame_env = gym.make(ENV_ID, roads=[road], render_mode="rgb_array")
+    frame_env.reset(seed=0)
+    frame = frame_env.render()
+    assert frame.dtype == np.uint8 and frame.shape == (200, 250, 3)
+
+
+def test_render_and_step_before_reset_say_to_reset():
+    from roadevo.envs.gymnasium_env import RoadFollowingEnv
+
+    env = RoadFollowingEnv(render_mode="rgb_array")
+    with pytest.raises(gym.error.ResetNeeded, match=r"reset\(\) before render\(\)"):
+        env.render()
+    with pytest.raises(gym.error.ResetNeeded, match=r"reset\(\) before step\(\)"):
+        env.step([0.0, 0.0])
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(scene=4), "scene must be a colour scene"), (dict(perception="hsv"), "unknown perception"),
+    (dict(roads=0), "roads must be >= 1"), (dict(scene=1, textures=("sand", "grass")), "either scene"),
+    (dict(textures=("sand",)), "textures must be"), (dict(max_steps=0), "episode length"),
+])
+def test_bad_arguments_are_named(kwargs, match):
+    from roadevo.envs.gymnasium_env import RoadFollowingEnv
+
+    with pytest.raises(ValueError, match=match):
+        RoadFollowingEnv(**kwargs)
+
+
+def test_reset_options_are_checked_and_textures_have_no_noise():
+    from roadevo.envs.gymnasium_env import RoadFollowingEnv
+
+    road = random_road(np.random.default_rng(2), 6, 20.0, "right")
+    env = RoadFollowingEnv(textures=[("sand", "grass"), ("asphalt1", "grass")], roads=[road])
+    obs, info = env.reset(seed=0, options={"scene": ("asphalt1", "grass")})
+    assert info["scene"] == "asphalt1/grass" and env._worlds.noise_channel[0] == -1
+    with pytest.raises(ValueError, match="options\\['scene'\\]"):
+        env.reset(options={"scene": 1})
+    with pytest.raises(ValueError, match="unknown reset option"):
+        env.reset(options={"speed": 1})
+    with pytest.raises(ValueError, match="road pool"):
+        env.reset(options={"road": 3})
