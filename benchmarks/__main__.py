@@ -1,6 +1,6 @@
 """The benchmark suite: one JSON object and a readable table.
 
-    python -m benchmarks [--quick] [--out results.json] [--skip-opengl] [--skip-postevaluation]
+    python -m benchmarks [--quick] [--out results.json] [--skip-opengl] [--skip-postevaluation] [--skip-gym]
 
 Every number that docs/performance.md quotes comes from this command. Times are
 best-of-N wall clock on the machine it runs on; the JSON records that machine.
@@ -60,7 +60,7 @@ def fidelity_as_used(poses: int) -> dict:
     return out
 
 
-def run_suite(quick: bool, opengl: bool, postevaluation: bool) -> dict:
+def run_suite(quick: bool, opengl: bool, postevaluation: bool, gym: bool = True) -> dict:
     from benchmarks.engine_speed import measure_engine
     from benchmarks.sensor_speed import measure_render_speed, measure_sensor_speed
 
@@ -91,6 +91,10 @@ def run_suite(quick: bool, opengl: bool, postevaluation: bool) -> dict:
         from benchmarks.postevaluation_speed import measure_postevaluation
 
         out.update(measure_postevaluation())
+    if gym:
+        from benchmarks.vector_env_speed import measure_vector_env
+
+        out.update(measure_vector_env(quick))
     from benchmarks.video_speed import measure_video
 
     out.update(measure_video(200, repeats=1 if quick else 2))
@@ -105,12 +109,15 @@ TARGETS = [
     ("generation_seconds_median", "<=", 0.5, "seconds per generation (full-length bound)"),
     ("opengl_ratio", ">=", 150, "fast sensor / OpenGL pipeline"),
     ("peak_rss_mib", "<=", 1024, "peak RSS of a run, MiB"),
+    ("vector_env_vs_carracing_1024", ">=", 1000, "vector env (N = 1024) / CarRacing-v3 steps/s"),
     ("fidelity_mean_abs", "<=", 0.001, "fidelity as used: worst scene's mean abs error"),
     ("fidelity_max_abs", "<=", 0.015, "fidelity as used: max abs error"),
 ]
 
 
 def table(res: dict) -> str:
+    from benchmarks.vector_env_speed import VECTOR_SIZES
+
     lines = [f"{'measure':52s} {'value':>14s} {'target':>12s}  met"]
     for key, op, target, label in TARGETS:
         v = res.get(key)
@@ -119,10 +126,13 @@ def table(res: dict) -> str:
             continue
         ok = v >= target if op == ">=" else v <= target
         lines.append(f"{label:52s} {v:14.6g} {op + ' ' + str(target):>12s}  {'yes' if ok else 'NO'}")
+    if res.get("carracing_error"):
+        lines.append(f"CarRacing-v3 baseline missing: {res['carracing_error']}")
     for key in ("opengl_frames_per_s", "engine_robot_steps_per_s_1_thread", "engine_robot_steps_per_s_as_run_random_population",
                 "generation_seconds_median_random_population", "projected_2000_generations_minutes", "sensor_frames_per_s_fast",
                 "sensor_frames_per_s_precise", "fidelity_standard_all_scenes_mean_abs", "fidelity_standard_all_scenes_max_abs",
-                "fidelity_precise_all_scenes_mean_abs", "fidelity_precise_all_scenes_max_abs", "test1_seconds_one_agent", "test2_seconds_one_agent", "video_seconds"):
+                "fidelity_precise_all_scenes_mean_abs", "fidelity_precise_all_scenes_max_abs", "test1_seconds_one_agent", "test2_seconds_one_agent", "video_seconds",
+                "single_env_steps_per_s", "carracing_steps_per_s") + tuple(f"vector_env_steps_per_s_{n}" for n in VECTOR_SIZES):
         if res.get(key) is not None:
             lines.append(f"{key:52s} {res[key]:14.6g}")
     return "\n".join(lines)
@@ -134,8 +144,9 @@ def main(argv=None) -> int:
     ap.add_argument("--out", help="also write the JSON here")
     ap.add_argument("--skip-opengl", action="store_true", help="do not run the OpenGL baseline")
     ap.add_argument("--skip-postevaluation", action="store_true", help="do not time Test I / Test II")
+    ap.add_argument("--skip-gym", action="store_true", help="do not time the Gymnasium environments (nor CarRacing-v3)")
     args = ap.parse_args(argv)
-    res = run_suite(args.quick, not args.skip_opengl, not args.skip_postevaluation)
+    res = run_suite(args.quick, not args.skip_opengl, not args.skip_postevaluation, not args.skip_gym)
     text = json.dumps(res, indent=1)
     print(text)
     print(table(res), file=sys.stderr)
