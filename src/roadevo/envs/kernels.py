@@ -10,7 +10,8 @@ engine's trial fitness f_e: each step g / T, and at the episode's end whatever m
 return equal f_e (equation 5: H · D_a / D_r, η and λ).
 
 Layers: :func:`step_robot` (serial kernel, one robot), :func:`_step_robots` (parallel
-driver, each robot writing its own rows), :class:`RobotBatch` (state arrays, validation).
+driver over the robots in world order, each writing its own rows), :class:`RobotBatch`
+(state arrays, validation).
 """
 
 from __future__ import annotations
@@ -112,10 +113,11 @@ def step_robot(action, mode, what, s, world, noise_seed, noise_amplitude, centre
 
 
 @njit_parallel
-def _step_robots(actions, mode, what, state, world, noise_seed, noise_amplitude, centres_all, tile_start, d_ref, noise_channel, max_steps,
+def _step_robots(order, actions, mode, what, state, world, noise_seed, noise_amplitude, centres_all, tile_start, d_ref, noise_channel, max_steps,
                  s_max, track, step_s, radius, h_reward, t_norm, eta, lam, texels, road_table, ground_table, texel_m,
                  kx, ky, kw, kcell, level_start, sky_tabs, sky_of_world, obs, rewards, terminated, truncated):
-    for i in numba.prange(world.shape[0]):
+    for k in numba.prange(order.shape[0]):
+        i = order[k]
         if what[i] == SKIP:
             continue
         w = world[i]
@@ -188,7 +190,10 @@ class RobotBatch:
         truncated = np.zeros(self.n, np.bool_)
         sensor = worlds.sensor
         g, m, f, r = sensor.geometry, sensor.maps, self.fitness, self.robot
-        _step_robots(actions, PERCEPTIONS[self.perception], what, self.state, self.world, self.noise_seed, self.noise_amplitude, worlds.centres,
+        # robots in the same world one after another: their map reads share the cache (measured
+        # a quarter faster at N = 4096 over 12 worlds); each robot's work is independent of the order
+        order = np.argsort(self.world, kind="stable")
+        _step_robots(order, actions, PERCEPTIONS[self.perception], what, self.state, self.world, self.noise_seed, self.noise_amplitude, worlds.centres,
                      worlds.tile_start, worlds.d_ref, worlds.noise_channel, self.max_steps, r.max_wheel_speed_mm_s, r.track_m,
                      r.step_s, self.on_road_radius_m, f.distance_reward, float(f.normaliser_steps), f.first_tile_factor,
                      f.stayed_on_road_factor, m.texels, m.road_table, m.ground_table, m.texel_m, g.kernel_x, g.kernel_y,
