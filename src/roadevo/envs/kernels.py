@@ -10,7 +10,8 @@ engine's trial fitness f_e: each step g / T, and at the episode's end whatever m
 return equal f_e (equation 5: H · D_a / D_r, η and λ).
 
 Layers: :func:`step_robot` (serial kernel, one robot), :func:`_step_robots` (parallel
-driver over the robots in world order, each writing its own rows), :class:`RobotBatch`
+driver over the robots in world order, each writing its own rows; :func:`_step_robots_serial`
+for one robot), :class:`RobotBatch`
 (state arrays, validation).
 """
 
@@ -112,23 +113,37 @@ def step_robot(action, mode, what, s, world, noise_seed, noise_amplitude, centre
     return reward, terminated, truncated
 
 
+@njit_serial
+def _step_robot_at(i, actions, mode, what, state, world, noise_seed, noise_amplitude, centres_all, tile_start, d_ref, noise_channel, max_steps,
+                   s_max, track, step_s, radius, h_reward, t_norm, eta, lam, texels, road_table, ground_table, texel_m,
+                   kx, ky, kw, kcell, level_start, sky_tabs, sky_of_world, obs, rewards, terminated, truncated):
+    """Robot i of the batch arrays: its world's tables picked out, :func:`step_robot`, its outputs written."""
+    if what[i] == SKIP:
+        return
+    w = world[i]
+    sky_tab = sky_tabs[sky_of_world[w]]
+    raw = np.empty((sky_tab.shape[1], 3))
+    r, te, tr = step_robot(actions[i], mode, what[i], state[i], w, noise_seed[i], noise_amplitude, centres_all[tile_start[w] : tile_start[w + 1]],
+                           d_ref[w], noise_channel[w], max_steps, s_max, track, step_s, radius, h_reward, t_norm, eta, lam,
+                           texels, road_table, ground_table, texel_m[w], kx, ky, kw, kcell, level_start, sky_tab, raw, obs[i])
+    rewards[i] = r
+    terminated[i] = te
+    truncated[i] = tr
+
+
 @njit_parallel
-def _step_robots(order, actions, mode, what, state, world, noise_seed, noise_amplitude, centres_all, tile_start, d_ref, noise_channel, max_steps,
-                 s_max, track, step_s, radius, h_reward, t_norm, eta, lam, texels, road_table, ground_table, texel_m,
-                 kx, ky, kw, kcell, level_start, sky_tabs, sky_of_world, obs, rewards, terminated, truncated):
+def _step_robots(order, *batch):
+    """Every robot, in parallel, in the order ``order``; ``batch``: the arguments of :func:`_step_robot_at` after ``i``."""
     for k in numba.prange(order.shape[0]):
-        i = order[k]
-        if what[i] == SKIP:
-            continue
-        w = world[i]
-        sky_tab = sky_tabs[sky_of_world[w]]
-        raw = np.empty((sky_tab.shape[1], 3))
-        r, te, tr = step_robot(actions[i], mode, what[i], state[i], w, noise_seed[i], noise_amplitude, centres_all[tile_start[w] : tile_start[w + 1]],
-                               d_ref[w], noise_channel[w], max_steps, s_max, track, step_s, radius, h_reward, t_norm, eta, lam,
-                               texels, road_table, ground_table, texel_m[w], kx, ky, kw, kcell, level_start, sky_tab, raw, obs[i])
-        rewards[i] = r
-        terminated[i] = te
-        truncated[i] = tr
+        _step_robot_at(order[k], *batch)
+
+
+@njit_serial
+def _step_robots_serial(order, *batch):
+    """:func:`_step_robots` without the thread pool, for one robot (a single environment),
+    where starting the pool would cost more than the step."""
+    for k in range(order.shape[0]):
+        _step_robot_at(order[k], *batch)
 
 
 class RobotBatch:
@@ -193,7 +208,8 @@ class RobotBatch:
         # robots in the same world one after another: their map reads share the cache (measured
         # a quarter faster at N = 4096 over 12 worlds); each robot's work is independent of the order
         order = np.argsort(self.world, kind="stable")
-        _step_robots(order, actions, PERCEPTIONS[self.perception], what, self.state, self.world, self.noise_seed, self.noise_amplitude, worlds.centres,
+        driver = _step_robots if self.n > 1 else _step_robots_serial
+        driver(order, actions, PERCEPTIONS[self.perception], what, self.state, self.world, self.noise_seed, self.noise_amplitude, worlds.centres,
                      worlds.tile_start, worlds.d_ref, worlds.noise_channel, self.max_steps, r.max_wheel_speed_mm_s, r.track_m,
                      r.step_s, self.on_road_radius_m, f.distance_reward, float(f.normaliser_steps), f.first_tile_factor,
                      f.stayed_on_road_factor, m.texels, m.road_table, m.ground_table, m.texel_m, g.kernel_x, g.kernel_y,
