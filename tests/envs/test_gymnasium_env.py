@@ -87,7 +87,7 @@ def test_render_and_step_before_reset_say_to_reset():
 @pytest.mark.parametrize("kwargs, match", [
     (dict(scene=4), "scene must be a colour scene"), (dict(perception="hsv"), "unknown perception"),
     (dict(roads=0), "roads must be >= 1"), (dict(scene=1, textures=("sand", "grass")), "either scene"),
-    (dict(textures=("sand",)), "textures must be"), (dict(max_steps=0), "episode length"),
+    (dict(textures=("sand",)), "textures must be"), (dict(max_steps=0), "max_steps \\(an episode length\\)"),
 ])
 def test_bad_arguments_are_named(kwargs, match):
     from roadevo.envs.gymnasium_env import RoadFollowingEnv

@@ -71,13 +71,13 @@ def render_camera(scene: Scene, road: Road, pose, camera: Camera) -> np.ndarray:
     return (np.clip(render(scene, road, np.asarray([pose], np.float64), camera)[0], 0, 1) * 255).round().astype(np.uint8)
 
 
-def effective_max_steps(*limits) -> int:
-    """The smallest of the given episode lengths that are not None (default :data:`MAX_STEPS`)."""
-    given = [int(v) for v in limits if v is not None]
-    for v in given:
-        if v < 1:
-            raise ValueError(f"an episode length must be >= 1, got {v}")
-    return min(given) if given else MAX_STEPS
+def effective_max_steps(**limits) -> int:
+    """The smallest of the named episode lengths that are not None (default :data:`MAX_STEPS`)."""
+    given = {name: v for name, v in limits.items() if v is not None}
+    for name, v in given.items():
+        if not (isinstance(v, (int, np.integer)) and v >= 1):
+            raise ValueError(f"{name} (an episode length) must be an integer >= 1, got {v!r}")
+    return int(min(given.values())) if given else MAX_STEPS
 
 
 class RoadFollowingEnv(gym.Env):
@@ -177,7 +177,7 @@ class RoadFollowingEnv(gym.Env):
         self.scene_keys, self.scenes = resolve_scenes(scene, textures, texture_seed)
         self.roads = resolve_roads(roads, road_seed)
         self.perception, self.sensor_preset = perception, sensor_preset
-        self.max_steps = effective_max_steps(max_steps)
+        self.max_steps = effective_max_steps(max_steps=max_steps)
         self.robot, self.fitness, self.camera = robot, fitness, camera
         self.observation_space = observation_space(perception, camera)
         self.action_space = action_space(perception)

@@ -65,7 +65,7 @@ class RoadFollowingVectorEnv(VectorEnv):
         self.scene_keys, self.scenes = resolve_scenes(scene, textures, texture_seed)
         self.roads = resolve_roads(roads, road_seed)
         self.perception, self.sensor_preset, self.camera = perception, sensor_preset, camera
-        self.max_steps = effective_max_steps(max_steps, max_episode_steps)
+        self.max_steps = effective_max_steps(max_steps=max_steps, max_episode_steps=max_episode_steps)
         self.single_observation_space = observation_space(perception, camera)
         self.single_action_space = action_space(perception)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
