@@ -116,3 +116,21 @@ def test_vector_env_errors_name_the_argument(short_roads):
         vec.reset(options={"road": short_roads[0]})
     with pytest.raises(ValueError, match="seed"):
         vec.reset(seed=[1, 2, 3])
+
+
+def test_noise_amplitude_is_the_engines(short_roads):
+    """The noise channel (R in scene 1) is the engine's draw through its amplitude formula, in both envs."""
+    from roadevo._random import noise_channel_value, uniform_at_numpy
+
+    kwargs = dict(scene=1, roads=short_roads, noise_amplitude=0.5)
+    vec = RoadFollowingVectorEnv(2, **kwargs)
+    single = RoadFollowingEnv(**kwargs)
+    obs_v, _ = vec.reset(seed=3, options={"noise_seed": 99})
+    obs_s, _ = single.reset(seed=3, options={"noise_seed": 99})
+    for _ in range(2):
+        obs_v, *_ = vec.step(np.full((2, 2), 0.5, np.float32))
+        obs_s, *_ = single.step([0.5, 0.5])
+    expected = noise_channel_value(uniform_at_numpy(99, 2 * 25 + np.arange(25)), 0.5)
+    assert np.array_equal(obs_s[:, 0], expected) and np.array_equal(obs_v[0], obs_s)  # seed 3 in both
+    assert np.array_equal(obs_v[1][:, 0], expected)  # seed 4: another episode, the same noise seed
+    assert 0.25 <= expected.min() and expected.max() <= 0.75

@@ -23,6 +23,7 @@ from roadevo.envs.gymnasium_env import (ROAD_POOL, RENDER_FPS, action_space, che
                                         episode_start, observation_space, render_camera)
 from roadevo.envs.kernels import OBSERVE, SKIP, STEP, STEPS, TILE, RobotBatch
 from roadevo.envs.worlds import EVOLUTION_ENVIRONMENTS, draw_episode, prepare_worlds, resolve_roads, resolve_scenes
+from roadevo.evolution.engine import TrialSettings
 from roadevo.evolution.fitness import FitnessParams
 from roadevo.robot.kinematics import RobotParams
 from roadevo.scene.road import Road
@@ -54,7 +55,7 @@ class RoadFollowingVectorEnv(VectorEnv):
                  texture_seed: int = EVOLUTION_ENVIRONMENTS.texture_seed, roads=ROAD_POOL, road_seed: int = 0,
                  perception: str = "rgb", sensor_preset: str = "standard", max_steps: int | None = None,
                  max_episode_steps: int | None = None, robot: RobotParams = RobotParams(), fitness: FitnessParams = FitnessParams(),
-                 camera: Camera = Camera()):
+                 camera: Camera = Camera(), noise_amplitude: float = TrialSettings().noise_amplitude):
         if not (isinstance(num_envs, (int, np.integer)) and num_envs >= 1):
             raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
         if render_mode not in (None, "rgb_array"):
@@ -72,7 +73,9 @@ class RoadFollowingVectorEnv(VectorEnv):
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         # world w = scene index × pool size + road index: every map of the pool, built once
         self._worlds = prepare_worlds([(s, r) for s in self.scenes for r in self.roads], camera, sensor_preset)
-        self._batch = RobotBatch(self.num_envs, camera.grid * camera.grid, perception, self.max_steps, robot, fitness)
+        self.noise_amplitude = float(noise_amplitude)
+        self._batch = RobotBatch(self.num_envs, camera.grid * camera.grid, perception, self.max_steps, robot, fitness,
+                                 noise_amplitude=self.noise_amplitude)
         self._rngs: list[np.random.Generator | None] = [None] * self.num_envs
         self._episode_scene = np.zeros(self.num_envs, np.int64)
         self._episode_road = np.zeros(self.num_envs, np.int64)
