@@ -25,10 +25,9 @@ import numpy as np
 from roadevo._jit import njit_parallel, njit_serial
 from roadevo._random import noise_channel_value_jit, uniform_at
 from roadevo.camera.sensor import sense_one
-from roadevo.evolution.engine import _tile_at
+from roadevo.evolution.engine import TrialSettings, _tile_at
 from roadevo.evolution.fitness import FitnessParams, trial_fitness_jit, wheel_term_jit
 from roadevo.robot.kinematics import RobotParams, differential_drive_jit
-from roadevo.scene.road import ON_ROAD_RADIUS_M
 
 RGB, GREY, DYNAMIC = 0, 1, 2
 PERCEPTIONS = {"rgb": RGB, "grey": GREY, "dynamic": DYNAMIC}
@@ -146,6 +145,9 @@ def _step_robots_serial(order, *batch):
         _step_robot_at(order[k], *batch)
 
 
+_TRIAL = TrialSettings()
+
+
 class RobotBatch:
     """The episode state of N robots and the one Numba call that steps them.
 
@@ -154,8 +156,9 @@ class RobotBatch:
     (N,) uint64. ``obs`` (N, cells × 3 or cells) holds each robot's latest observation.
     """
 
-    def __init__(self, n: int, n_cells: int, perception: str = "rgb", max_steps: int = 180, robot: RobotParams = RobotParams(),
-                 fitness: FitnessParams = FitnessParams(), on_road_radius_m: float = ON_ROAD_RADIUS_M, noise_amplitude: float = 1.0):
+    def __init__(self, n: int, n_cells: int, perception: str = "rgb", max_steps: int = _TRIAL.max_steps, robot: RobotParams = RobotParams(),
+                 fitness: FitnessParams = FitnessParams(), on_road_radius_m: float = _TRIAL.on_road_radius_m,
+                 noise_amplitude: float = _TRIAL.noise_amplitude):
         if perception not in PERCEPTIONS:
             raise ValueError(f"unknown perception {perception!r}: expected one of {', '.join(PERCEPTIONS)}")
         if not (isinstance(max_steps, (int, np.integer)) and max_steps >= 1):
@@ -210,9 +213,9 @@ class RobotBatch:
         order = np.argsort(self.world, kind="stable")
         driver = _step_robots if self.n > 1 else _step_robots_serial
         driver(order, actions, PERCEPTIONS[self.perception], what, self.state, self.world, self.noise_seed, self.noise_amplitude, worlds.centres,
-                     worlds.tile_start, worlds.d_ref, worlds.noise_channel, self.max_steps, r.max_wheel_speed_mm_s, r.track_m,
-                     r.step_s, self.on_road_radius_m, f.distance_reward, float(f.normaliser_steps), f.first_tile_factor,
-                     f.stayed_on_road_factor, m.texels, m.road_table, m.ground_table, m.texel_m, g.kernel_x, g.kernel_y,
-                     g.kernel_weight, g.kernel_cell, g.level_start, sensor.sky_tables, sensor.sky_of_world, self.obs,
-                     rewards, terminated, truncated)
+               worlds.tile_start, worlds.d_ref, worlds.noise_channel, self.max_steps, r.max_wheel_speed_mm_s, r.track_m,
+               r.step_s, self.on_road_radius_m, f.distance_reward, float(f.normaliser_steps), f.first_tile_factor,
+               f.stayed_on_road_factor, m.texels, m.road_table, m.ground_table, m.texel_m, g.kernel_x, g.kernel_y,
+               g.kernel_weight, g.kernel_cell, g.level_start, sensor.sky_tables, sensor.sky_of_world, self.obs,
+               rewards, terminated, truncated)
         return rewards, terminated, truncated
