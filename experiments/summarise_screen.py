@@ -67,6 +67,8 @@ def main(argv=None) -> None:
                              best_ever=round(max(r["best_fitness"] for r in recs), 2),
                              seconds=round(sum(r["seconds"] for r in recs), 1)))
             curves.setdefault(reading, []).append(running_mean([r["best_fitness"] for r in recs], 20))
+            if run.resolve().is_relative_to(Path("docs").resolve()):
+                continue  # a run the repository already holds (e.g. the recorded replication runs)
             dest = args.out / "runs" / reading / run.name
             dest.mkdir(parents=True, exist_ok=True)
             for name in (CONFIG_FILE, GENERATIONS_FILE, BEST_GENOMES_FILE):

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from roadevo.config import config_from_dict, load_config
+from roadevo.config import config_from_dict, load_config, replace
 from roadevo.evolution.run import draw_environments, evolve
 
 SMALL = {
@@ -117,3 +117,18 @@ def test_recorded_replication_run_is_reproduced_to_the_bit(generation):
     engine = TrialEngine(draw_environments(cfg, generation), trial_settings(cfg), cfg.camera)
     fitness = engine.run(genome[None]).individual_fitness()[0]
     assert fitness == float(row["best_fitness"]), (fitness, row["best_fitness"])
+
+
+RECORDED_LAB_RUN = Path(__file__).resolve().parents[2] / "docs" / "results" / "screen" / "runs" / "lab" / "seed-101"
+
+
+def test_recorded_lab_reading_run_is_reproduced_from_scratch(tmp_path):
+    """The lab reading (per-layer ranges, proportional-above-baseline selection) end to end: a fresh
+    evolution with the recorded run's config gives its first generations' records and best
+    genomes to the bit — initial population, environments, evaluation and breeding."""
+    cfg = load_config(RECORDED_LAB_RUN / "config.toml")
+    assert cfg.ga.selection == "proportional-above-baseline" and cfg.genes.weight_hidden == (-10.0, 10.0)
+    out = tmp_path / "lab"
+    evolve(replace(cfg, generations=3), out)
+    assert _deterministic_columns(out) == _deterministic_columns(RECORDED_LAB_RUN)[:3]
+    assert np.array_equal(np.load(out / "best_genomes.npy"), np.load(RECORDED_LAB_RUN / "best_genomes.npy")[:3])
