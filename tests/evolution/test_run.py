@@ -132,3 +132,114 @@ def test_recorded_lab_reading_run_is_reproduced_from_scratch(tmp_path):
     evolve(replace(cfg, generations=3), out)
     assert _deterministic_columns(out) == _deterministic_columns(RECORDED_LAB_RUN)[:3]
     assert np.array_equal(np.load(out / "best_genomes.npy"), np.load(RECORDED_LAB_RUN / "best_genomes.npy")[:3])
+
+# --- run directories that defend themselves ----------------------------------------------------
+
+DAMAGE_CFG = {**SMALL, "generations": 4}
+
+
+@pytest.fixture
+def two_saves(tmp_path):
+    """A run stopped after generation 3 of 4, saved at every generation (so a previous
+    checkpoint exists), and the same run finished without interruption, to compare with."""
+    evolve(config_from_dict({**DAMAGE_CFG, "generations": 3}), tmp_path / "r")
+    (tmp_path / "r" / "config.toml").write_text((tmp_path / "r" / "config.toml").read_text().replace("generations = 3", "generations = 4"))
+    evolve(config_from_dict(DAMAGE_CFG), tmp_path / "straight")
+    return tmp_path / "r", tmp_path / "straight"
+
+
+def _same_run(a: Path, b: Path):
+    assert _deterministic_columns(a) == _deterministic_columns(b)
+    assert np.array_equal(np.load(a / "best_genomes.npy"), np.load(b / "best_genomes.npy"))
+    with np.load(a / "checkpoint.npz") as x, np.load(b / "checkpoint.npz") as y:
+        assert np.array_equal(x["population"], y["population"])
+
+
+def test_checkpoint_keeps_the_previous_one_with_a_checksum(two_saves):
+    run, _ = two_saves
+    with np.load(run / "checkpoint.npz") as z, np.load(run / "checkpoint.prev.npz") as p:
+        assert int(z["next_generation"]) == 3 and int(p["next_generation"]) == 2
+        assert len(str(z["checksum"])) == 64
+
+
+def test_truncated_checkpoint_falls_back_to_the_previous_one(two_saves, capsys):
+    run, straight = two_saves
+    data = (run / "checkpoint.npz").read_bytes()
+    (run / "checkpoint.npz").write_bytes(data[: len(data) // 2])
+    evolve(None, run, resume=True)
+    err = capsys.readouterr().err
+    assert "checkpoint.npz: damaged checkpoint" in err and "resuming from" in err and "generation 2" in err
+    assert (run / "checkpoint.damaged.npz").read_bytes() == data[: len(data) // 2]
+    _same_run(run, straight)
+
+
+def _rewrite(path: Path, **changes):
+    with np.load(path) as z:
+        arrays = {k: z[k] for k in z.files}
+    arrays.update(changes)
+    with open(path, "wb") as f:
+        np.savez(f, **arrays)
+
+
+def test_nan_population_is_refused_or_replaced(two_saves, capsys):
+    from roadevo.errors import RunDirError
+
+    run, straight = two_saves
+    with np.load(run / "checkpoint.npz") as z:
+        pop = z["population"].copy()
+    pop[:] = np.nan
+    _rewrite(run / "checkpoint.npz", population=pop)  # with its old checksum: caught either way
+    evolve(None, run, resume=True)
+    assert "checksum mismatch" in capsys.readouterr().err
+    _same_run(run, straight)
+    # the same damage without a checksum, and no previous checkpoint: a named refusal
+    (run / "checkpoint.prev.npz").unlink()
+    with np.load(run / "checkpoint.npz") as z:
+        arrays = {k: z[k] for k in z.files if k != "checksum"}
+    arrays["population"][0, 7] = np.nan
+    with open(run / "checkpoint.npz", "wb") as f:
+        np.savez(f, **arrays)
+    with pytest.raises(RunDirError, match=r"checkpoint.npz: checkpoint 'population' row 0 gene 7 = nan: genes must be finite"):
+        evolve(None, run, resume=True, generations=5)
+
+
+def test_checkpoint_from_another_config_or_out_of_step_with_generations_csv(two_saves):
+    from roadevo.errors import RunDirError
+
+    run, _ = two_saves
+    (run / "checkpoint.prev.npz").unlink()
+    cfg_text = (run / "config.toml").read_text()
+    (run / "config.toml").write_text(cfg_text.replace("population = 8", "population = 10"))
+    with pytest.raises(RunDirError, match=r"'population' has shape \(8, 243\), expected \(10, 243\)"):
+        evolve(None, run, resume=True)
+    (run / "config.toml").write_text(cfg_text)
+    lines = (run / "generations.csv").read_text().splitlines()
+    (run / "generations.csv").write_text("\n".join(lines[:2]) + "\n")
+    with pytest.raises(RunDirError, match="records 3 generations but generations.csv has only 1 rows"):
+        evolve(None, run, resume=True)
+
+
+def test_resume_without_checkpoint_refuses_when_work_was_recorded(two_saves, tmp_path):
+    from roadevo.errors import RunDirError
+
+    run, _ = two_saves
+    (run / "checkpoint.npz").unlink()
+    (run / "checkpoint.prev.npz").unlink()
+    with pytest.raises(RunDirError, match="checkpoint.npz: missing, but generations.csv records 3 generations"):
+        evolve(None, run, resume=True)
+    # killed before its first save: nothing was done, so it starts from 0
+    fresh = tmp_path / "fresh"
+    fresh.mkdir()
+    (fresh / "config.toml").write_text((run / "config.toml").read_text())
+    evolve(None, fresh, resume=True)
+    _same_run(fresh, tmp_path / "straight")
+
+
+def test_unrecoverable_checkpoints_are_named(two_saves):
+    from roadevo.errors import RunDirError
+
+    run, _ = two_saves
+    (run / "checkpoint.npz").write_bytes(b"PK\x03\x04 not really")
+    (run / "checkpoint.prev.npz").write_bytes(b"")
+    with pytest.raises(RunDirError, match=r"no usable checkpoint: .*checkpoint.npz: damaged checkpoint.*checkpoint.prev.npz: damaged"):
+        evolve(None, run, resume=True)

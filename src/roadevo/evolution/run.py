@@ -11,10 +11,14 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import hashlib
 import io
 import math
 import os
+import sys
 import time
+import zipfile
+import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
@@ -110,43 +114,157 @@ def _csv_text(columns: list[str], records: list[dict]) -> str:
     return buf.getvalue()
 
 
+CHECKPOINT_PREV_FILE = "checkpoint.prev.npz"
+"""The checkpoint before the latest: a damaged latest one falls back to it."""
+CHECKPOINT_DAMAGED_FILE = "checkpoint.damaged.npz"
+"""Where a damaged latest checkpoint is moved once the previous one took over (kept for inspection)."""
+_CHECKPOINT_ARRAYS = ("next_generation", "population", "records", "best_genomes")
+
+
+def _checkpoint_checksum(arrays: dict[str, np.ndarray]) -> str:
+    """SHA-256 over the checkpoint's arrays (name, dtype, shape and bytes of each): catches damage
+    that still reads as a valid zip and array, such as bytes overwritten in place."""
+    h = hashlib.sha256()
+    for name in _CHECKPOINT_ARRAYS:
+        a = np.ascontiguousarray(arrays[name])
+        h.update(f"{name}:{a.dtype.str}:{a.shape};".encode())
+        h.update(a.tobytes())
+    return h.hexdigest()
+
+
 def save_checkpoint(out: Path, cfg: ExperimentConfig, state: RunState) -> None:
-    """Write the checkpoint, generations.csv and best_genomes.npy, each atomically (temp + rename).
-    The checkpoint goes last: whatever it says was done is already on disk in the other two."""
+    """Write generations.csv, best_genomes.npy and the checkpoint, each atomically (temp + rename).
+    The checkpoint goes last: whatever it says was done is already on disk in the other two.
+
+    The checkpoint being replaced becomes checkpoint.prev.npz, so a latest checkpoint damaged
+    later (disk, copy, hand) costs only the generations since the one before it."""
     _atomic_write_bytes(out / GENERATIONS_FILE, _csv_text(record_columns(cfg), state.records).encode())
     buf = io.BytesIO()
     np.save(buf, np.array(state.best_genomes).reshape(-1, N_GENES))
     _atomic_write_bytes(out / BEST_GENOMES_FILE, buf.getvalue())
+    arrays = {
+        "next_generation": np.array(state.next_generation, dtype=np.int64),
+        "population": np.asarray(state.population),
+        "records": np.array([[r[c] for c in record_columns(cfg)] for r in state.records], dtype=np.float64).reshape(len(state.records), -1),
+        "best_genomes": np.array(state.best_genomes).reshape(-1, N_GENES),
+    }
     buf = io.BytesIO()
-    np.savez(
-        buf, next_generation=state.next_generation, population=state.population,
-        records=np.array([[r[c] for c in record_columns(cfg)] for r in state.records], dtype=np.float64).reshape(len(state.records), -1),
-        best_genomes=np.array(state.best_genomes).reshape(-1, N_GENES),
-    )
-    _atomic_write_bytes(out / CHECKPOINT_FILE, buf.getvalue())
+    np.savez(buf, **arrays, checksum=np.array(_checkpoint_checksum(arrays)))
+    latest, tmp = out / CHECKPOINT_FILE, out / (CHECKPOINT_FILE + ".tmp")
+    with open(tmp, "wb") as f:
+        f.write(buf.getvalue())
+        f.flush()
+        os.fsync(f.fileno())
+    # a kill between these two renames leaves only the previous checkpoint, which load_checkpoint takes
+    if latest.exists():
+        os.replace(latest, out / CHECKPOINT_PREV_FILE)
+    os.replace(tmp, latest)
+
+
+def _read_checkpoint(path: Path, cfg: ExperimentConfig, csv_rows: list[dict] | None) -> RunState:
+    """One checkpoint file, validated; RunDirError naming the file and the problem otherwise.
+    ``csv_rows``: the run's generations.csv (None when it is missing)."""
+    cols = record_columns(cfg)
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            missing = [k for k in _CHECKPOINT_ARRAYS if k not in z.files]
+            if missing:
+                raise RunDirError(f"{path}: damaged checkpoint: no '{missing[0]}' array")
+            arrays = {k: z[k] for k in _CHECKPOINT_ARRAYS}
+            checksum = str(z["checksum"]) if "checksum" in z.files else None
+    except RunDirError:
+        raise
+    except FileNotFoundError:
+        raise RunDirError(f"{path}: missing") from None
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile, zlib.error) as e:
+        raise RunDirError(f"{path}: damaged checkpoint, not a readable .npz ({type(e).__name__}: {e})") from None
+    if checksum is None:
+        # checkpoints written before checksums existed: still checked below for shape and range
+        print(f"roadevo: warning: {path}: no checksum (written by an older roadevo); checked for shape and range only",
+              file=sys.stderr)
+    elif checksum != _checkpoint_checksum(arrays):
+        raise RunDirError(f"{path}: damaged checkpoint: checksum mismatch (its arrays were changed after it was written)")
+    g = arrays["next_generation"]
+    if g.shape != () or g.dtype.kind not in "iu":
+        raise RunDirError(f"{path}: damaged checkpoint: 'next_generation' must be one integer, got {g.dtype} {g.shape}")
+    n = int(g)
+    if not 0 <= n <= cfg.generations:
+        raise RunDirError(f"{path}: checkpoint at generation {n} does not fit the run's {cfg.generations} generations (config.toml)")
+    expected = {"population": (cfg.ga.population, N_GENES), "records": (n, len(cols)), "best_genomes": (n, N_GENES)}
+    for name, shape in expected.items():
+        if arrays[name].shape != shape:
+            raise RunDirError(f"{path}: checkpoint '{name}' has shape {arrays[name].shape}, expected {shape} "
+                              f"(generation {n}, ga.population {cfg.ga.population} in config.toml)")
+    for name in ("population", "best_genomes"):
+        a = arrays[name]
+        bad = ~np.isfinite(a) | (a < 0) | (a > 1)
+        if bad.any():
+            i, j = np.argwhere(bad)[0]
+            raise RunDirError(f"{path}: checkpoint '{name}' row {i} gene {j} = {float(a[i, j])!r}: genes must be finite and in [0, 1]")
+    if n and not np.array_equal(arrays["records"][:, 0], np.arange(n)):
+        raise RunDirError(f"{path}: checkpoint records are not generations 0..{n - 1}")
+    if n:
+        # generations.csv is written before the checkpoint: it holds at least the checkpoint's rows, the same ones
+        if csv_rows is None:
+            raise RunDirError(f"{path}: the checkpoint records {n} generations but {GENERATIONS_FILE} is missing")
+        if len(csv_rows) < n:
+            raise RunDirError(f"{path}: the checkpoint records {n} generations but {GENERATIONS_FILE} has only {len(csv_rows)} rows")
+        try:
+            written = np.array([[r[c] for c in cols] for r in csv_rows[:n]], dtype=np.float64)
+        except KeyError as e:
+            raise RunDirError(f"{path.parent / GENERATIONS_FILE}: no column {e}") from None
+        if not np.array_equal(written, arrays["records"], equal_nan=True):
+            row = int(np.flatnonzero(~np.all((written == arrays["records"]) | (np.isnan(written) & np.isnan(arrays["records"])), axis=1))[0])
+            raise RunDirError(f"{path}: generation {row} differs between the checkpoint and {GENERATIONS_FILE} (files from different runs?)")
+    records = []
+    for row in arrays["records"]:
+        rec = dict(zip(cols, row.tolist()))
+        for c in ("generation", "best_index", "nonfinite_trials"):
+            rec[c] = int(rec[c])
+        records.append(rec)
+    return RunState(n, arrays["population"].copy(), records, list(arrays["best_genomes"]))
 
 
 def load_checkpoint(out: Path, cfg: ExperimentConfig) -> RunState:
-    path = out / CHECKPOINT_FILE
+    """The latest valid checkpoint of run directory ``out``: checkpoint.npz or, when that one is
+    damaged or missing, checkpoint.prev.npz (said on stderr; the damaged file is kept as
+    checkpoint.damaged.npz). RunDirError naming each file and its problem when neither is usable."""
+    out = Path(out)
+    latest, prev = out / CHECKPOINT_FILE, out / CHECKPOINT_PREV_FILE
+    csv_rows = read_generations(out) if (out / GENERATIONS_FILE).exists() else None
     try:
-        with np.load(path) as z:
-            cols = record_columns(cfg)
-            records = []
-            for row in z["records"]:
-                rec = dict(zip(cols, row.tolist()))
-                for c in ("generation", "best_index", "nonfinite_trials"):
-                    rec[c] = int(rec[c])
-                records.append(rec)
-            return RunState(int(z["next_generation"]), z["population"].copy(), records, list(z["best_genomes"]))
-    except FileNotFoundError:
-        raise RunDirError(f"{path}: no checkpoint to resume from (was this run started?)") from None
-    except (OSError, KeyError, ValueError) as e:
-        raise RunDirError(f"{path}: unreadable checkpoint ({e})") from None
+        return _read_checkpoint(latest, cfg, csv_rows)
+    except RunDirError as e:
+        problem = str(e)
+    if not prev.exists():
+        if not latest.exists():
+            raise RunDirError(f"{latest}: no checkpoint to resume from (was this run started?)")
+        raise RunDirError(f"{problem}; no {CHECKPOINT_PREV_FILE} to fall back to: the run cannot be resumed exactly "
+                          f"(move {out} away to start it again)")
+    try:
+        state = _read_checkpoint(prev, cfg, csv_rows)
+    except RunDirError as e:
+        raise RunDirError(f"{out}: no usable checkpoint: {problem}; {e}") from None
+    if latest.exists():
+        os.replace(latest, out / CHECKPOINT_DAMAGED_FILE)  # so the next save keeps the good previous one
+        kept = f" (kept as {CHECKPOINT_DAMAGED_FILE})"
+    else:
+        kept = ""
+    print(f"roadevo: {problem}{kept}; resuming from {prev} at generation {state.next_generation}", file=sys.stderr)
+    return state
+
+
+def _generations_done(out: Path) -> int:
+    return len(read_generations(out)) if (out / GENERATIONS_FILE).exists() else 0
 
 
 def prepare_run_dir(out: Path, cfg: ExperimentConfig | None, resume: bool, generations: int | None = None) -> tuple[ExperimentConfig, RunState]:
     """Create a run directory for ``cfg``, or with ``resume`` reopen one (its saved config rules;
-    ``generations`` may extend it). Returns the config to use and the state to continue from."""
+    ``generations`` may extend it). Returns the config to use and the state to continue from.
+
+    Resuming without any checkpoint starts from generation 0 only when nothing was recorded
+    (a run killed before its first save); otherwise generations.csv holds work the directory
+    can no longer continue exactly, and the run is refused rather than silently restarted."""
     cfg_path = out / CONFIG_FILE
     if resume:
         if not cfg_path.exists():
@@ -155,19 +273,23 @@ def prepare_run_dir(out: Path, cfg: ExperimentConfig | None, resume: bool, gener
         if cfg is not None and dataclasses.replace(cfg, generations=saved.generations) != saved:
             raise RunDirError(f"{out}: the run was started with another config; resume it without --config/--seed")
         if generations is not None and generations != saved.generations:
-            done = len(read_generations(out)) if (out / GENERATIONS_FILE).exists() else 0
+            done = _generations_done(out)
             if generations < done:
                 raise RunDirError(f"{out}: cannot shorten the run to {generations} generations: {done} are done")
             saved = dataclasses.replace(saved, generations=generations)
             _atomic_write_bytes(cfg_path, config_to_toml(saved).encode())
-        if not (out / CHECKPOINT_FILE).exists():
+        if not (out / CHECKPOINT_FILE).exists() and not (out / CHECKPOINT_PREV_FILE).exists():
+            done = _generations_done(out)
+            if done:
+                raise RunDirError(f"{out / CHECKPOINT_FILE}: missing, but {GENERATIONS_FILE} records {done} generations: "
+                                  f"the run cannot be resumed exactly (move {out} away to start it again)")
             return saved, RunState(0, initial_population(rng_for(saved, STREAM_INITIAL, 0), saved.ga, N_GENES))
         return saved, load_checkpoint(out, saved)
     if cfg is None:
         raise ValueError("a new run needs a config")
     if generations is not None:
         cfg = dataclasses.replace(cfg, generations=generations)
-    if (out / CHECKPOINT_FILE).exists():
+    if (out / CHECKPOINT_FILE).exists() or (out / CHECKPOINT_PREV_FILE).exists():
         raise RunDirError(f"{out}: already holds a run; use --resume to continue it or choose another --out")
     out.mkdir(parents=True, exist_ok=True)
     _atomic_write_bytes(cfg_path, config_to_toml(cfg).encode())
@@ -227,7 +349,10 @@ def read_generations(run_dir: str | Path) -> list[dict]:
             rows = list(csv.DictReader(f))
     except FileNotFoundError:
         raise RunDirError(f"{path}: missing (not a run directory, or the run has not saved yet)") from None
-    return [{k: (int(v) if k in ("generation", "best_index", "nonfinite_trials") else float(v)) for k, v in r.items()} for r in rows]
+    try:
+        return [{k: (int(v) if k in ("generation", "best_index", "nonfinite_trials") else float(v)) for k, v in r.items()} for r in rows]
+    except (TypeError, ValueError) as e:
+        raise RunDirError(f"{path}: damaged: a row does not hold numbers in every column ({e})") from None
 
 
 def load_best_genomes(run_dir: str | Path) -> np.ndarray:
