@@ -25,6 +25,10 @@ class RunDirError(RoadevoError, ValueError):
     """A run directory is missing files or does not match what was asked."""
 
 
+class CampaignError(RoadevoError, ValueError):
+    """A campaign spec is malformed or changed under its directory, or some of its runs failed."""
+
+
 class OptionalDependencyError(RoadevoError, ImportError):
     """An optional extra (for example the OpenGL baseline) is not installed or cannot start;
     the message says what to install."""

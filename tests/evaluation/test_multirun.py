@@ -3,7 +3,7 @@ import pytest
 
 from roadevo.config import config_from_dict, load_config
 from roadevo.errors import RunDirError
-from roadevo.evaluation.multirun import evolve_many
+from roadevo.evaluation.multirun import Backend, evolve_many, local_layout
 from roadevo.evolution.run import evolve, read_generations
 
 TINY = {
@@ -19,7 +19,7 @@ TINY = {
 @pytest.mark.slow  # two spawned workers each load Numba and its cached kernels: 7 to 12 s
 def test_two_runs_in_two_single_threaded_workers_match_runs_made_alone(tmp_path):
     cfg = config_from_dict(TINY)
-    summaries = evolve_many(cfg, tmp_path / "many", 2, quiet=True)
+    summaries = evolve_many(cfg, tmp_path / "many", 2, quiet=True, backend=Backend(workers=2, threads=1))
     assert [s.seed for s in summaries] == [4, 5]
     assert [s.threads for s in summaries] == [1, 1]  # NUMBA_NUM_THREADS=1 took effect in the workers
     for s in summaries:
@@ -46,8 +46,15 @@ def test_one_run_in_process_and_resume_continues_the_set(tmp_path, capsys):
     # with resume the started run continues with its saved config (here extended), not the one
     # given, and the run never started starts from the one given
     other = {**TINY, "ga": {"population": 8, "elites": 1, "parents": 3}}
-    again = evolve_many(config_from_dict(other), tmp_path, 2, resume=True, quiet=True, workers=1, generations=3)
+    again = evolve_many(config_from_dict(other), tmp_path, 2, resume=True, quiet=True, backend=Backend(workers=1), generations=3)
     assert [(s.seed, s.generations) for s in again] == [(4, 3), (5, 3)]
     assert len(read_generations(tmp_path / "seed-4")) == 3
     assert load_config(tmp_path / "seed-4" / "config.toml") == config_from_dict({**TINY, "generations": 3})
     assert load_config(tmp_path / "seed-5" / "config.toml") == config_from_dict({**other, "seed": 5, "generations": 3})
+
+
+def test_local_layout_uses_the_machine():
+    assert local_layout(Backend(), n_runs=10, cpus=2) == (2, 1)
+    assert local_layout(Backend(), n_runs=10, cpus=64) == (10, 6)
+    assert local_layout(Backend(), n_runs=1, cpus=16) == (1, 16)
+    assert local_layout(Backend(workers=3, threads=2), n_runs=2, cpus=2) == (2, 2)

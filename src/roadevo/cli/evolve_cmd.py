@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from roadevo.cli.campaign_cmd import add_backend_arguments, backend_from_args
 from roadevo.config import ExperimentConfig, config_from_dict, config_to_dict, load_config
 
 
@@ -24,7 +25,9 @@ def register(sub) -> None:
     p.add_argument("--seed", type=int, help="master seed (overrides the config; default 1)")
     p.add_argument("--out", type=Path, help="run directory (default: runs/seed-SEED)")
     p.add_argument("--resume", action="store_true", help="continue the run in --out from its last checkpoint")
-    p.add_argument("--runs", type=int, default=1, help="independent runs with seeds SEED, SEED+1, ... (two at a time), each in OUT/seed-S (default 1); with --resume, --seed names the set's first seed")
+    p.add_argument("--runs", type=int, default=1, help="independent runs with seeds SEED, SEED+1, ..., each in OUT/seed-S (default 1), run side by side "
+                   "(see --workers); with --resume, --seed names the set's first seed. For variants x seeds: roadevo campaign")
+    add_backend_arguments(p)
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--print-config", action="store_true", help="print the resolved config as TOML and exit")
     p.set_defaults(func=run)
@@ -59,16 +62,21 @@ def run(args) -> int:
         print(config_to_toml(cfg), end="")
         return 0
     if args.runs < 1:
-        from roadevo.errors import ConfigError
-
         raise ConfigError(f"--runs must be >= 1, got {args.runs}")
+    backend = backend_from_args(args)
+    if args.runs == 1 and backend.ray_address is not None:
+        raise ConfigError("--ray runs sets of runs: give --runs K (into OUT/seed-S) or use roadevo campaign")
     if args.runs == 1:
+        if backend.threads:
+            import numba
+
+            numba.set_num_threads(min(backend.threads, numba.config.NUMBA_NUM_THREADS))
         out = args.out or Path("runs") / f"seed-{cfg.seed}"
         _evolve_one(None if args.resume else cfg, out, args.resume, args.quiet, generations=args.generations)
         return 0
     from roadevo.evaluation.multirun import evolve_many
 
-    evolve_many(cfg, args.out or Path("runs"), args.runs, args.resume, args.quiet, generations=args.generations)
+    evolve_many(cfg, args.out or Path("runs"), args.runs, args.resume, args.quiet, backend, generations=args.generations)
     return 0
 
 

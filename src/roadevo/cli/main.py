@@ -18,6 +18,7 @@ SUBCOMMAND_MODULES = [
     "roadevo.cli.road_cmd",
     "roadevo.cli.render_cmd",
     "roadevo.cli.evolve_cmd",
+    "roadevo.cli.campaign_cmd",
     "roadevo.cli.replay_cmd",
     "roadevo.cli.video_cmd",
     "roadevo.cli.plot_cmd",

@@ -1,13 +1,16 @@
-"""Independent evolutionary runs, as the paper's ten: seeds SEED, SEED+1, … each in OUT/seed-S.
+"""Executing many evolutionary runs: local worker processes or a Ray cluster, one progress bar.
 
-With more than one run, two worker processes evolve runs side by side, each on one Numba
-thread: both cores stay busy through the serial parts of every generation (drawing roads,
-Python bookkeeping, breeding), where one two-threaded run would leave a core idle, and the
-two runs do not compete for threads. Results do not depend on the number of threads (see
-:mod:`roadevo.evolution.engine`), so a run made here is bit-identical to the same seed run
-alone.
+Every way of running several runs goes through :func:`execute_runs`: ``roadevo evolve --runs
+K`` (seeds SEED, SEED+1, … in OUT/seed-S) and ``roadevo campaign`` (variants × seeds, see
+:mod:`roadevo.evaluation.campaign`). A run is a :class:`PlannedRun`: a directory and the
+config it must hold. The task that executes it decides when it starts whether to begin the run
+or resume it (a ``config.toml`` is there), so the same task can be repeated after any kill, by
+a rerun or by Ray's retry, and continues from the run's last checkpoint; as a run's result does
+not depend on where or in how many pieces it was computed (every draw is seeded by (seed,
+stream, generation), and results do not depend on the number of Numba threads, see
+:mod:`roadevo.evolution.engine`), the final files are those of one uninterrupted run.
 
-This module imports nothing that loads Numba at import time: a worker unpickles its task
+This module imports nothing that loads Numba at import time: a local worker unpickles its task
 functions from here, and must set ``NUMBA_NUM_THREADS`` before Numba reads it. For the same
 reason configs travel to workers as plain dicts.
 """
@@ -17,15 +20,45 @@ from __future__ import annotations
 import multiprocessing
 import os
 import queue as queue_module
+import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Callable
 
 if TYPE_CHECKING:
     from roadevo.config import ExperimentConfig
 
-WORKERS = 2
-"""Worker processes when there is more than one run (the machine has two cores)."""
+RAY_INSTALL = 'pip install "ray>=2.9"  (or: pip install "roadevo[ray]")'
+"""How to get Ray, for the messages of a missing install."""
+
+
+@dataclass(frozen=True)
+class Backend:
+    """Where and how wide the runs execute."""
+
+    workers: int = 0
+    """Local worker processes, each evolving one run at a time (0: one per run, up to one per core)."""
+    threads: int = 0
+    """Numba threads per run (0: the cores left to each worker, at least 1; on Ray the cluster's
+    CPUs shared among the runs)."""
+    ray_address: str | None = None
+    """None: local worker processes. Otherwise run on Ray: '' for ``ray.init()`` (a local Ray,
+    or the cluster named by RAY_ADDRESS), 'auto' for the cluster of ``ray start --head`` on
+    this machine, or a 'HOST:PORT' / 'ray://HOST:PORT' address."""
+    ray_retries: int = 3
+    """Times Ray reruns a run whose worker or node died (each retry resumes from the run's checkpoint)."""
+
+
+def local_layout(backend: Backend, n_runs: int, cpus: int | None = None) -> tuple[int, int]:
+    """(worker processes, Numba threads per worker) for ``n_runs`` runs on this machine: by default
+    one worker per run up to one per core, and the cores left shared among the workers. Several
+    single-threaded runs use cores better than one wide run: the serial parts of a generation
+    (roads, bookkeeping, breeding) of one run overlap the parallel parts of another."""
+    cpus = cpus or os.cpu_count() or 1
+    workers = backend.workers or max(1, min(n_runs, cpus))
+    workers = min(workers, n_runs)
+    threads = backend.threads or max(1, cpus // workers)
+    return workers, threads
 
 
 @dataclass(frozen=True)
@@ -49,36 +82,267 @@ def _summary(seed: int, out: Path, records: list[dict]) -> RunSummary:
                       numba.get_num_threads())
 
 
-_progress_queue = None
-
-
-def _init_worker(progress_queue) -> None:
-    global _progress_queue
-    os.environ["NUMBA_NUM_THREADS"] = "1"  # before any roadevo module imports numba in this process
-    _progress_queue = progress_queue
-
-
 @dataclass(frozen=True)
 class PlannedRun:
     index: int
+    label: str
+    """How progress and errors name the run: 'seed-S' or 'VARIANT/seed-S'."""
     seed: int
     out: Path
     config: dict | None
-    """Config of a new run, as a plain dict; None: continue the run in ``out`` with its saved config."""
+    """The run's config as a plain dict; None: continue the run in ``out`` with its saved config."""
+    post: dict | None = None
+    """The campaign's post-steps (:class:`roadevo.evaluation.campaign.PostSteps` as a dict), run
+    after the evolution by the same task; None: none."""
 
 
-def _evolve(run: PlannedRun, generations: int | None, report) -> RunSummary:
+def execute_run(run: PlannedRun, generations: int | None, report: Callable) -> RunSummary:
+    """Evolve one planned run to its end (new, or resumed when its directory holds one), then its
+    post-steps. ``report(kind, index, *values)``: 'start'; 'gen' with generations done, total and
+    best fitness; 'done'. Safe to repeat after a kill at any point."""
     from roadevo.config import config_from_dict
-    from roadevo.evolution.run import evolve
+    from roadevo.evolution.run import CONFIG_FILE, evolve
 
-    cfg = None if run.config is None else config_from_dict(run.config, f"run {run.index}")
-    state = evolve(cfg, run.out, resume=cfg is None, generations=generations,
-                   on_generation=lambda rec, total: report(run.index, rec["generation"] + 1, total, rec["best_fitness"]))
+    cfg = None if run.config is None else config_from_dict(run.config, f"{run.out}")
+    resume = cfg is None or (run.out / CONFIG_FILE).exists()
+    report("start", run.index)
+    state = evolve(cfg, run.out, resume=resume, generations=generations,
+                   on_generation=lambda rec, total: report("gen", run.index, rec["generation"] + 1, total, rec["best_fitness"]))
+    if run.post is not None:
+        from roadevo.evaluation.campaign import PostSteps, run_post_steps
+
+        run_post_steps(run.out, PostSteps(**run.post))
+    report("done", run.index)
     return _summary(run.seed, run.out, state.records)
 
 
+_progress_queue = None
+
+
+def _init_worker(progress_queue, threads: int) -> None:
+    global _progress_queue
+    os.environ["NUMBA_NUM_THREADS"] = str(threads)  # before any roadevo module imports numba in this process
+    _progress_queue = progress_queue
+
+
 def _run_worker(run: PlannedRun, generations: int | None) -> RunSummary:
-    return _evolve(run, generations, lambda *message: _progress_queue.put(message))
+    return execute_run(run, generations, lambda *message: _progress_queue.put(message))
+
+
+def _ray_task(run: PlannedRun, generations: int | None, threads: int, progress) -> RunSummary:
+    """One run as a Ray task: it writes the run directory itself (shared storage), reserves
+    ``threads`` CPUs (num_cpus) and uses as many Numba threads."""
+    import numba
+
+    numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
+    return execute_run(run, generations, lambda *message: progress.put_nowait(message))
+
+
+def _saved_generations(out: Path) -> int:
+    """The length of the run saved in ``out`` (for the progress bar, before it reports)."""
+    import tomllib
+
+    from roadevo.evolution.run import CONFIG_FILE
+
+    try:
+        return int(tomllib.loads((out / CONFIG_FILE).read_text()).get("generations", 0))
+    except (OSError, ValueError, tomllib.TOMLDecodeError):
+        return 0  # the run's own resume names the problem
+
+
+class Progress:
+    """One bar for a set of runs: generations done over all runs, and runs done / running / left."""
+
+    def __init__(self, plan: list[PlannedRun], totals: list[int], done: list[int], quiet: bool, desc: str):
+        from tqdm import tqdm
+
+        self.plan, self.totals, self.done = plan, totals, done
+        self.state = ["done" if d >= t else "left" for d, t in zip(done, totals)]
+        self.best = float("-inf")
+        self.bar = None if quiet else tqdm(total=sum(totals), initial=sum(done), unit="gen", desc=desc, dynamic_ncols=True)
+        self.refresh()
+
+    def event(self, kind: str, index: int, *values) -> None:
+        if kind in ("start", "done"):
+            self.state[index] = "running" if kind == "start" else "done"
+        elif kind == "gen":
+            generations_done, total, best = values
+            self.done[index], self.totals[index] = generations_done, total
+            self.best = max(self.best, best)
+        self.refresh()
+
+    def finished(self, index: int, summary: RunSummary | None) -> None:
+        self.state[index] = "done" if summary is not None else "failed"
+        if summary is not None:
+            self.done[index] = self.totals[index] = summary.generations
+        self.refresh()
+
+    def refresh(self) -> None:
+        if self.bar is None:
+            return
+        counts = {k: self.state.count(k) for k in ("done", "running", "left", "failed")}
+        post = f"runs {counts['done']} done, {counts['running']} running, {counts['left']} left"
+        if counts["failed"]:
+            post += f", {counts['failed']} failed"
+        if self.best > float("-inf"):
+            post += f"; best {self.best:.1f}"
+        self.bar.total, self.bar.n = sum(self.totals), sum(self.done)
+        self.bar.set_postfix_str(post, refresh=False)
+        self.bar.refresh()
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def execute_runs(plan: list[PlannedRun], backend: Backend = Backend(), generations: int | None = None,
+                 quiet: bool = False, desc: str = "runs", skip: set[int] = frozenset(),
+                 progress_done: list[int] | None = None) -> dict[int, RunSummary]:
+    """Execute every planned run not in ``skip`` (runs known finished) on ``backend``, one
+    progress bar over all of them. Returns the summaries by run index.
+
+    A run failing with a roadevo error (a damaged run directory, say) does not stop the others:
+    when all have ended, a CampaignError names every failed run and its problem. Any other
+    exception is a bug and stops everything at once.
+    """
+    from roadevo.errors import CampaignError, RoadevoError
+
+    totals = [generations or (run.config["generations"] if run.config is not None else _saved_generations(run.out)) for run in plan]
+    done = list(progress_done) if progress_done is not None else [0] * len(plan)
+    for i in skip:
+        totals[i] = max(totals[i], done[i])
+        done[i] = totals[i]
+    progress = Progress(plan, totals, done, quiet, desc)
+    todo = [run for run in plan if run.index not in skip]
+    failures: dict[int, RoadevoError] = {}
+    summaries: dict[int, RunSummary] = {}
+
+    def finished(index, summary=None, error=None):
+        if error is not None:
+            failures[index] = error
+        else:
+            summaries[index] = summary
+        progress.finished(index, summary)
+
+    try:
+        if not todo:
+            pass
+        elif backend.ray_address is not None:
+            _execute_on_ray(todo, backend, generations, progress, finished)
+        else:
+            workers, threads = local_layout(backend, len(todo))
+            if workers == 1:
+                _execute_here(todo, threads, generations, progress, finished)
+            else:
+                _execute_in_workers(todo, workers, threads, generations, progress, finished)
+    finally:
+        progress.close()
+    if failures:
+        lines = [f"{plan[i].label} ({plan[i].out}): {e}" for i, e in sorted(failures.items())]
+        raise CampaignError(f"{len(failures)} of {len(plan)} runs failed (the others are complete):\n  " + "\n  ".join(lines))
+    return summaries
+
+
+def _execute_here(todo, threads: int, generations, progress: Progress, finished) -> None:
+    import numba
+
+    from roadevo.errors import RoadevoError
+
+    numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
+    for run in todo:
+        try:
+            finished(run.index, execute_run(run, generations, progress.event))
+        except RoadevoError as e:
+            finished(run.index, error=e)
+
+
+def _execute_in_workers(todo, workers: int, threads: int, generations, progress: Progress, finished) -> None:
+    from roadevo.errors import RoadevoError
+
+    # fork would copy this process's Numba as it is: its thread count already fixed, its
+    # thread pool (if started) unsafe to fork
+    ctx = multiprocessing.get_context("spawn")
+    events = ctx.Queue()
+
+    def drain(timeout):
+        try:
+            while True:
+                progress.event(*events.get(timeout=timeout))
+                timeout = 0
+        except queue_module.Empty:
+            pass
+
+    with ctx.Pool(workers, initializer=_init_worker, initargs=(events, threads)) as pool:
+        pending = {run.index: pool.apply_async(_run_worker, (run, generations)) for run in todo}
+        while pending:
+            drain(0.5)
+            for index, p in list(pending.items()):
+                if not p.ready():
+                    continue
+                del pending[index]
+                drain(0)
+                try:
+                    finished(index, p.get())
+                except RoadevoError as e:
+                    finished(index, error=e)
+                # anything else re-raises here; leaving the pool stops the other runs
+
+
+def _init_ray(address: str):
+    try:
+        import ray
+    except ImportError:
+        from roadevo.errors import OptionalDependencyError
+
+        raise OptionalDependencyError(f"--ray needs Ray: {RAY_INSTALL}") from None
+    if not ray.is_initialized():
+        ray.init(address=address or None, include_dashboard=False, log_to_driver=False)
+    return ray
+
+
+def ray_threads(backend: Backend, n_runs: int, cluster_cpus: float) -> int:
+    """Numba threads (= CPUs reserved) per run on Ray: the given count, or the cluster's CPUs
+    shared among the runs, at least 1."""
+    return backend.threads or max(1, int(cluster_cpus) // max(1, n_runs))
+
+
+def _execute_on_ray(todo, backend: Backend, generations, progress: Progress, finished) -> None:
+    from roadevo.errors import RoadevoError
+
+    ray = _init_ray(backend.ray_address)
+    from ray.util.queue import Queue
+
+    threads = ray_threads(backend, len(todo), ray.cluster_resources().get("CPU", 1))
+    events = Queue()
+    task = ray.remote(_ray_task).options(num_cpus=threads, max_retries=backend.ray_retries, retry_exceptions=False)
+    pending = {task.remote(run, generations, threads, events): run.index for run in todo}
+
+    def drain():
+        while not events.empty():
+            progress.event(*events.get_nowait())
+
+    try:
+        while pending:
+            ready, _ = ray.wait(list(pending), num_returns=1, timeout=0.5)
+            drain()
+            for ref in ready:
+                index = pending.pop(ref)
+                try:
+                    finished(index, ray.get(ref))
+                except ray.exceptions.RayTaskError as e:
+                    cause = e.as_instanceof_cause()
+                    if isinstance(cause, RoadevoError):
+                        finished(index, error=cause)
+                    else:
+                        raise
+        drain()
+    finally:
+        for ref in pending:
+            ray.cancel(ref, force=True)
+        ray.kill(events.actor)
+
+
+# --- roadevo evolve --runs K ----------------------------------------------------------------------
 
 
 def _run_plan(cfg: ExperimentConfig, out_root: Path, n_runs: int, resume: bool) -> list[PlannedRun]:
@@ -86,7 +350,7 @@ def _run_plan(cfg: ExperimentConfig, out_root: Path, n_runs: int, resume: bool) 
     when not resuming."""
     from roadevo.config import config_from_dict, config_to_dict
     from roadevo.errors import ConfigError, RunDirError
-    from roadevo.evolution.run import CHECKPOINT_FILE, CONFIG_FILE
+    from roadevo.evolution.run import CHECKPOINT_FILE, CHECKPOINT_PREV_FILE, CONFIG_FILE
 
     if n_runs < 1:
         raise ConfigError(f"--runs must be >= 1, got {n_runs}")
@@ -95,10 +359,10 @@ def _run_plan(cfg: ExperimentConfig, out_root: Path, n_runs: int, resume: bool) 
         data = {**config_to_dict(cfg), "seed": cfg.seed + i}
         config_from_dict(data, f"run {i} (seed {cfg.seed + i})")  # a seed past the range fails here, named
         out = out_root / f"seed-{cfg.seed + i}"
-        if not resume and (out / CHECKPOINT_FILE).exists():
+        if not resume and ((out / CHECKPOINT_FILE).exists() or (out / CHECKPOINT_PREV_FILE).exists()):
             raise RunDirError(f"{out}: already holds a run; use --resume to continue the runs or choose another --out")
         # with resume, a started run continues with its saved config; one never started starts now
-        plan.append(PlannedRun(i, cfg.seed + i, out, None if resume and (out / CONFIG_FILE).exists() else data))
+        plan.append(PlannedRun(i, out.name, cfg.seed + i, out, None if resume and (out / CONFIG_FILE).exists() else data))
     if resume and all(run.config is not None for run in plan):
         # resuming a set none of whose runs exists is a wrong seed or directory, not a new set
         found = sorted(p.name for p in out_root.glob("seed-*")) if out_root.is_dir() else []
@@ -108,67 +372,20 @@ def _run_plan(cfg: ExperimentConfig, out_root: Path, n_runs: int, resume: bool) 
 
 
 def evolve_many(cfg: ExperimentConfig, out_root: str | Path, n_runs: int, resume: bool = False, quiet: bool = False,
-                workers: int = WORKERS, generations: int | None = None) -> list[RunSummary]:
-    """Evolve ``n_runs`` runs with seeds ``cfg.seed + i`` into ``out_root/seed-S``, in ``workers``
-    spawned processes (in this process when there is one run or one worker); one progress line.
+                backend: Backend = Backend(), generations: int | None = None) -> list[RunSummary]:
+    """Evolve ``n_runs`` runs with seeds ``cfg.seed + i`` into ``out_root/seed-S`` on ``backend``
+    (a one-variant campaign without post-steps); one progress bar.
 
     With ``resume``, each run already started continues with its own saved config (as
     ``evolve(None, ..., resume=True)``), extended to ``generations`` if given, and a run of the
     set not started yet starts from ``cfg``.
     """
-    from tqdm import tqdm
-
     out_root = Path(out_root)
     plan = _run_plan(cfg, out_root, n_runs, resume)
-    # a resumed run's length is only known when it reports; until then assume the config's
-    totals = [generations or cfg.generations] * n_runs
-    done = [0] * n_runs
-    best = [float("-inf")] * n_runs
-    bar = None if quiet else tqdm(total=sum(totals), unit="gen", desc=f"{n_runs} runs", dynamic_ncols=True)
-
-    def advance(index, generations_done, total, best_fitness):
-        done[index], totals[index] = generations_done, total
-        best[index] = max(best[index], best_fitness)
-        if bar is not None:
-            bar.total, bar.n = sum(totals), sum(done)
-            bar.set_postfix(best=f"{max(best):.1f}", refresh=False)
-            bar.refresh()
-
-    try:
-        if n_runs == 1 or workers <= 1:
-            summaries = [_evolve(run, generations, advance) for run in plan]
-        else:
-            summaries = _evolve_in_workers(plan, min(workers, n_runs), generations, advance)
-    finally:
-        if bar is not None:
-            bar.close()
+    summaries = execute_runs(plan, backend, generations or None, quiet, desc=f"{n_runs} runs")
+    ordered = [summaries[run.index] for run in plan]
     if not quiet:
-        for s in summaries:
+        for s in ordered:
             print(f"{s.out}: {s.generations} generations; last best {s.last_best_fitness:.2f}, "
                   f"best ever {s.best_fitness:.2f} (generation {s.best_generation})")
-    return summaries
-
-
-def _evolve_in_workers(plan, workers: int, generations: int | None, advance) -> list[RunSummary]:
-    # fork would copy this process's Numba as it is: its thread count already fixed, its
-    # thread pool (if started) unsafe to fork
-    ctx = multiprocessing.get_context("spawn")
-    progress = ctx.Queue()
-
-    def drain(timeout):
-        try:
-            while True:
-                advance(*progress.get(timeout=timeout))
-                timeout = 0
-        except queue_module.Empty:
-            pass
-
-    with ctx.Pool(workers, initializer=_init_worker, initargs=(progress,)) as pool:
-        pending = [pool.apply_async(_run_worker, (run, generations)) for run in plan]
-        while not all(p.ready() for p in pending):
-            drain(0.5)
-            for p in pending:
-                if p.ready() and not p.successful():
-                    p.get()  # re-raises the worker's error now; leaving the pool stops the other runs
-        drain(0)
-        return [p.get() for p in pending]
+    return ordered

@@ -1,0 +1,536 @@
+"""Campaigns: named config variants × seeds from one spec file, their post-evaluation, and an
+aggregate per variant with 95 % intervals.
+
+A campaign directory DIR holds one ordinary run directory per variant and seed,
+``DIR/VARIANT/seed-S`` (readable by every other command), the resolved spec
+(``campaign.toml``: every variant's full config, the seeds, the post-steps) and the aggregate
+(``runs.csv``, ``aggregate.csv``, ``aggregate.md``, ``aggregate.png``). Rerunning the same
+command skips finished runs and resumes interrupted ones exactly; a spec that resolves
+differently from the saved one is refused with what changed, since its runs would no longer
+be what the directory says they are. The post-steps of a run go into the run directory
+(``test1/``, ``test2/``), computed by the task that evolved it.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import tomllib
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+from roadevo.config import ExperimentConfig, _build, config_from_dict, config_to_dict, field_docs, load_config
+from roadevo.errors import CampaignError, ConfigError, OutputError
+from roadevo.evaluation.multirun import Backend, PlannedRun, RunSummary, execute_runs
+
+SPEC_FILE = "campaign.toml"
+"""The resolved spec, saved in the campaign directory when it starts."""
+RUNS_CSV, AGGREGATE_CSV, AGGREGATE_MD, AGGREGATE_PNG = "runs.csv", "aggregate.csv", "aggregate.md", "aggregate.png"
+TEST1_DIR, TEST2_DIR = "test1", "test2"
+"""Post-step outputs, inside each run directory."""
+POSTEVALUATION_JSON = "postevaluation.json"
+"""Written last by each post-evaluation: its presence means the step is complete."""
+
+ESCAPE_WINDOW = 100
+ESCAPE_MEAN_FITNESS = 400.0
+"""The blind-driver rule, defined here only. A run *escaped the blind driver* when the
+population's mean fitness, averaged over its last ``ESCAPE_WINDOW`` generations (all of them
+if fewer), exceeds ``ESCAPE_MEAN_FITNESS``. Driving straight ahead at full speed, blind, scores
+about 250–330 on the paper's fitness, and a population stuck there has mean ≈ best (see
+docs/results.md: nine of ten runs, last-100 means 251–321); the run that learnt to follow roads
+has a last-100 mean of the best of 931. The population mean, not the best, is used: one lucky
+road can lift a blind driver's best, not the whole population's mean for 100 generations."""
+
+Z95 = 1.959963984540054
+_T975 = (12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160, 2.145, 2.131,
+         2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048, 2.045, 2.042)
+"""Student t 97.5 % quantiles for 1..30 degrees of freedom."""
+
+_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.+-]*$")
+
+
+# --- the spec ---------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class CampaignSettings:
+    """The ``[campaign]`` table."""
+
+    base: str = ""
+    """Base config TOML file, relative to the spec file ('': roadevo's default, the paper's
+    experiment). The spec's own ``[base]`` table overrides it, and each variant overrides that."""
+    seeds: tuple[int, ...] = (1,)
+    """Seeds every variant is evolved with: one run directory ``DIR/VARIANT/seed-S`` each."""
+
+
+@dataclass(frozen=True)
+class PostSteps:
+    """The ``[post]`` table: what is done with each run after its evolution, in its run directory."""
+
+    test1_top: int = 0
+    """Test I of the fittest individual of each of the run's top K generations (by best fitness)
+    into ``RUN/test1/`` (0: no Test I; the paper: 100). Needed to decide which runs solve all three scenes."""
+    test2_roads: int = 0
+    """Test II of the run's best agent (its best Test I agent; without Test I its fittest
+    generation's best) on this many roads per texture pair into ``RUN/test2/`` (0: no Test II; the paper: 75)."""
+    test2_sensor_preset: str = "precise"
+    """Fast-sensor preset of Test II: 'precise' (Test II's default), 'standard', 'fast' or 'run' (each run's own)."""
+
+
+@dataclass(frozen=True)
+class CampaignSpec:
+    """A resolved spec: every variant's full config (seed excluded), the seeds and the post-steps."""
+
+    source: str
+    seeds: tuple[int, ...]
+    variants: dict[str, dict] = field(default_factory=dict)
+    post: PostSteps = PostSteps()
+
+    def resolved(self) -> dict:
+        """What identifies the campaign (saved as campaign.toml, compared on every rerun)."""
+        return {"seeds": list(self.seeds), "post": asdict(self.post), "variants": self.variants}
+
+    def run_config(self, variant: str, seed: int) -> ExperimentConfig:
+        return config_from_dict({**self.variants[variant], "seed": seed}, f"{self.source} [variants.{variant}] seed {seed}")
+
+
+def _merge(base: dict, over: dict) -> dict:
+    out = dict(base)
+    for k, v in over.items():
+        out[k] = _merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+    return out
+
+
+def _read_toml(path: Path, what: str) -> dict:
+    try:
+        return tomllib.loads(path.read_text())
+    except OSError as e:
+        raise CampaignError(f"{path}: cannot read {what} ({e.strerror})") from None
+    except tomllib.TOMLDecodeError as e:
+        raise CampaignError(f"{path}: not valid TOML ({e})") from None
+
+
+def spec_from_dict(data: dict, source: str, base_dir: Path = Path(".")) -> CampaignSpec:
+    """Validate a spec (as read from TOML); errors name ``source`` and the key."""
+    known = ("campaign", "base", "variants", "post")
+    unknown = sorted(set(data) - set(known))
+    if unknown:
+        raise CampaignError(f"{source}: unknown table or key '{unknown[0]}' (a spec has: {', '.join(known)})")
+    try:
+        settings = _build(CampaignSettings, data.get("campaign", {}), "campaign.", source)
+        post = _build(PostSteps, data.get("post", {}), "post.", source)
+    except ConfigError as e:
+        raise CampaignError(str(e)) from None
+    if not settings.seeds:
+        raise CampaignError(f"{source}: 'campaign.seeds' must name at least one seed")
+    if len(set(settings.seeds)) != len(settings.seeds):
+        raise CampaignError(f"{source}: 'campaign.seeds' = {list(settings.seeds)} repeats a seed")
+    for key in ("test1_top", "test2_roads"):
+        if getattr(post, key) < 0:
+            raise CampaignError(f"{source}: 'post.{key}' = {getattr(post, key)} must be >= 0")
+    if post.test2_sensor_preset not in ("precise", "standard", "fast", "run"):
+        raise CampaignError(f"{source}: 'post.test2_sensor_preset' = {post.test2_sensor_preset!r} is not one of "
+                            "'precise', 'standard', 'fast', 'run'")
+    base: dict = {}
+    if settings.base:
+        path = (base_dir / settings.base)
+        base = _read_toml(path, "the base config ('campaign.base')")
+        load_config(path)  # its own errors, naming its file
+        base.pop("roadevo_version", None)
+    inline = data.get("base", {})
+    if not isinstance(inline, dict):
+        raise CampaignError(f"{source}: 'base' must be a table of config overrides, got {inline!r}")
+    base = _merge(base, inline)
+    variants_in = data.get("variants", {})
+    if not isinstance(variants_in, dict) or not variants_in:
+        raise CampaignError(f"{source}: no variants: add at least one table [variants.NAME] (it may be empty: the base config)")
+    variants = {}
+    for name, over in variants_in.items():
+        where = f"{source} [variants.{name}]"
+        if not _NAME.match(name):
+            raise CampaignError(f"{where}: a variant name must be a directory name of letters, digits, '_', '.', '+', '-'")
+        if not isinstance(over, dict):
+            raise CampaignError(f"{where}: must be a table of config overrides, got {over!r}")
+        for table, label in ((inline, f"{source} [base]"), (over, where)):
+            if "seed" in table:
+                raise CampaignError(f"{label}: 'seed' is set per run by 'campaign.seeds'; remove it")
+        cfg = config_from_dict({**_merge(base, over), "seed": settings.seeds[0]}, where)
+        for s in settings.seeds:
+            config_from_dict({**config_to_dict(cfg), "seed": s}, f"{source} 'campaign.seeds'")
+        resolved = config_to_dict(cfg)
+        del resolved["seed"]
+        variants[name] = resolved
+    return CampaignSpec(source, tuple(settings.seeds), variants, post)
+
+
+def load_spec(path: str | Path) -> CampaignSpec:
+    """Read and validate a campaign spec file; errors name the file and the key."""
+    path = Path(path)
+    return spec_from_dict(_read_toml(path, "campaign spec"), str(path), path.parent)
+
+
+def _flatten(d, prefix=""):
+    out = {}
+    for k, v in d.items():
+        if isinstance(v, dict) and v:
+            out.update(_flatten(v, f"{prefix}{k}."))
+        else:
+            out[f"{prefix}{k}"] = v
+    return out
+
+
+def spec_changes(saved: dict, now: dict) -> list[str]:
+    """What differs between two resolved specs, one line per dotted key."""
+    a, b = _flatten(saved), _flatten(now)
+    lines = []
+    for key in sorted(set(a) | set(b)):
+        if key not in b:
+            lines.append(f"{key}: {a[key]!r} is gone")
+        elif key not in a:
+            lines.append(f"{key}: new, {b[key]!r}")
+        elif a[key] != b[key]:
+            lines.append(f"{key}: was {a[key]!r}, now {b[key]!r}")
+    return lines
+
+
+def _resolved_toml(spec: CampaignSpec) -> str:
+    import tomli_w
+
+    from roadevo import __version__
+
+    return tomli_w.dumps({"roadevo_version": __version__, **spec.resolved()})
+
+
+def claim_directory(spec: CampaignSpec, out: Path) -> None:
+    """Save the resolved spec in a new campaign directory, or check an existing one holds the
+    same campaign; CampaignError listing every change otherwise."""
+    path = out / SPEC_FILE
+    if path.exists():
+        saved = _read_toml(path, "the saved campaign spec")
+        saved.pop("roadevo_version", None)
+        # through TOML both ways, so that the comparison sees the types the file can hold
+        now = tomllib.loads(_resolved_toml(spec))
+        now.pop("roadevo_version", None)
+        changes = spec_changes(saved, now)
+        if changes:
+            raise CampaignError(f"{path}: {spec.source} no longer describes the campaign in {out} "
+                                f"({len(changes)} change{'s' * (len(changes) > 1)}):\n  " + "\n  ".join(changes) +
+                                f"\nrerun the spec it was started with, or give another --out")
+        return
+    if out.exists() and any(out.iterdir()):
+        raise CampaignError(f"{out}: not empty and holds no {SPEC_FILE}: not a campaign directory; give another --out")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        from roadevo.evolution.run import _atomic_write_bytes
+
+        _atomic_write_bytes(path, _resolved_toml(spec).encode())
+    except OSError as e:
+        raise OutputError(f"{out}: cannot create the campaign directory ({e.strerror})") from None
+
+
+# --- planning and running -------------------------------------------------------------------------
+
+
+def run_dir(out: Path, variant: str, seed: int) -> Path:
+    return out / variant / f"seed-{seed}"
+
+
+def post_done(run: Path, post: PostSteps) -> bool:
+    return ((post.test1_top == 0 or (run / TEST1_DIR / POSTEVALUATION_JSON).exists())
+            and (post.test2_roads == 0 or (run / TEST2_DIR / POSTEVALUATION_JSON).exists()))
+
+
+def campaign_plan(spec: CampaignSpec, out: Path) -> tuple[list[PlannedRun], set[int], list[int]]:
+    """The runs (variant by variant, seed by seed), the indices of those finished (evolution
+    and post-steps), and the generations each has recorded."""
+    from roadevo.evolution.run import CHECKPOINT_FILE, GENERATIONS_FILE
+
+    post = asdict(spec.post) if (spec.post.test1_top or spec.post.test2_roads) else None
+    plan, finished, done = [], set(), []
+    for variant in spec.variants:
+        for seed in spec.seeds:
+            d = run_dir(out, variant, seed)
+            cfg = config_to_dict(spec.run_config(variant, seed))
+            run = PlannedRun(len(plan), f"{variant}/seed-{seed}", seed, d, cfg, post)
+            rows = (d / GENERATIONS_FILE).read_text().count("\n") - 1 if (d / GENERATIONS_FILE).exists() else 0
+            done.append(max(rows, 0))
+            if rows == cfg["generations"] and (d / CHECKPOINT_FILE).exists() and post_done(d, spec.post):
+                finished.add(run.index)
+            plan.append(run)
+    return plan, finished, done
+
+
+def run_post_steps(run: Path, post: PostSteps) -> None:
+    """The post-steps of one finished run, each skipped when complete already (its
+    postevaluation.json is written last)."""
+    from roadevo.evaluation.postevaluation import run_test1, run_test2
+
+    if post.test1_top and not (run / TEST1_DIR / POSTEVALUATION_JSON).exists():
+        run_test1([run], post.test1_top, run / TEST1_DIR, quiet=True)
+    if post.test2_roads and not (run / TEST2_DIR / POSTEVALUATION_JSON).exists():
+        best = run_test1_best(run)
+        agent = f"{run}:{best.generation}" if best is not None else str(run)
+        preset = None if post.test2_sensor_preset == "run" else post.test2_sensor_preset
+        run_test2([agent], post.test2_roads, run / TEST2_DIR, preset, quiet=True)
+
+
+def run_test1_best(run: Path):
+    """The run's best Test I agent (Table 2 order) as an AgentSummary, or None without Test I."""
+    from roadevo.analysis import tables
+
+    path = run / TEST1_DIR / "test1.csv"
+    if not (run / TEST1_DIR / POSTEVALUATION_JSON).exists():
+        return None
+    summaries = tables.summarise_agents(tables.read_trials_csv(path))
+    return summaries[0] if summaries else None
+
+
+@dataclass(frozen=True)
+class CampaignResult:
+    out: Path
+    summaries: dict[str, list[RunSummary]]
+    """Per variant, its runs' summaries in seed order (finished runs skipped this time included)."""
+    files: tuple[Path, ...]
+
+
+def run_campaign(spec: CampaignSpec, out: str | Path, backend: Backend = Backend(), quiet: bool = False) -> CampaignResult:
+    """Run (or continue) the campaign of ``spec`` in ``out`` on ``backend``, then write its aggregate."""
+    out = Path(out).absolute()  # tasks on other nodes get absolute paths into the shared storage
+    claim_directory(spec, out)
+    plan, finished, done = campaign_plan(spec, out)
+    if not quiet and finished:
+        print(f"{out}: {len(finished)} of {len(plan)} runs finished already")
+    executed = execute_runs(plan, backend, quiet=quiet, desc="campaign", skip=finished, progress_done=done)
+    summaries: dict[str, list[RunSummary]] = {v: [] for v in spec.variants}
+    for run in plan:
+        variant = run.label.split("/")[0]
+        summaries[variant].append(executed.get(run.index) or summary_of(run.out, run.seed))
+    files = write_aggregate(spec, out)
+    if not quiet:
+        print(f"wrote {', '.join(str(f) for f in files)}")
+    return CampaignResult(out, summaries, files)
+
+
+def summary_of(run: Path, seed: int) -> RunSummary:
+    """The summary of a finished run, from its files."""
+    from roadevo.evolution.run import read_generations
+
+    rows = read_generations(run)
+    best = max(rows, key=lambda r: r["best_fitness"])
+    return RunSummary(seed, run, len(rows), rows[-1]["best_fitness"], best["best_fitness"], best["generation"], 0)
+
+
+# --- the aggregate ----------------------------------------------------------------------------------
+
+
+def wilson(k: int, n: int, z: float = Z95) -> tuple[float, float]:
+    """Wilson score interval of a proportion k/n (as fractions); (nan, nan) for n = 0."""
+    if n == 0:
+        return math.nan, math.nan
+    p = k / n
+    denom = 1 + z * z / n
+    centre = (p + z * z / (2 * n)) / denom
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denom
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
+def t975(df: int) -> float:
+    """Student t 97.5 % quantile (table to 30 degrees of freedom, then the Cornish-Fisher term)."""
+    if df < 1:
+        return math.nan
+    return _T975[df - 1] if df <= len(_T975) else Z95 + (Z95**3 + Z95) / (4 * df)
+
+
+def mean_interval(values: list[float]) -> tuple[float, float, float]:
+    """(mean, low, high): the 95 % t interval of the mean (nan bounds for fewer than 2 values)."""
+    if not values:
+        return math.nan, math.nan, math.nan
+    m = sum(values) / len(values)
+    if len(values) < 2:
+        return m, math.nan, math.nan
+    sd = math.sqrt(sum((v - m) ** 2 for v in values) / (len(values) - 1))
+    h = t975(len(values) - 1) * sd / math.sqrt(len(values))
+    return m, m - h, m + h
+
+
+def escaped_blind_driver(rows: list[dict]) -> tuple[float, bool]:
+    """(population mean fitness over the last ESCAPE_WINDOW generations, whether it escaped)."""
+    window = [r["mean_fitness"] for r in rows[-ESCAPE_WINDOW:] if math.isfinite(r["mean_fitness"])]
+    mean = sum(window) / len(window) if window else math.nan
+    return mean, bool(window) and mean > ESCAPE_MEAN_FITNESS
+
+
+def run_outcome(variant: str, seed: int, run: Path) -> dict:
+    """One row of runs.csv."""
+    from roadevo.analysis import tables
+    from roadevo.analysis.report import SOLVED_PCT
+    from roadevo.evaluation.postevaluation import TEST1_SCENES
+    from roadevo.evolution.run import read_generations
+
+    rows = read_generations(run)
+    best = max(rows, key=lambda r: r["best_fitness"])
+    last_mean, escaped = escaped_blind_driver(rows)
+    row = {"variant": variant, "seed": seed, "run_dir": str(run), "generations": len(rows),
+           "best_fitness": best["best_fitness"], "best_generation": best["generation"],
+           f"mean_fitness_last{ESCAPE_WINDOW}": last_mean, "escaped": int(escaped),
+           "test1_agent": "", "test1_trials": "", "test1_successes": "", "test1_success_pct": ""}
+    row.update({f"test1_scene{s}_pct": "" for s in TEST1_SCENES})
+    row["solves_all_scenes"] = ""
+    top = run_test1_best(run)
+    if top is not None:
+        trials = [r for r in tables.read_trials_csv(run / TEST1_DIR / "test1.csv") if r["agent"] == top.agent]
+        by_scene = {s: 100.0 * sum(r["success"] for r in trials if r["scene"] == s) / max(1, sum(1 for r in trials if r["scene"] == s))
+                    for s in TEST1_SCENES}
+        row.update({"test1_agent": top.agent, "test1_trials": top.trials, "test1_successes": top.successes,
+                    "test1_success_pct": top.success_pct})
+        row.update({f"test1_scene{s}_pct": v for s, v in by_scene.items()})
+        row["solves_all_scenes"] = int(all(v >= SOLVED_PCT for v in by_scene.values()))
+    return row
+
+
+def variant_aggregate(variant: str, rows: list[dict]) -> dict:
+    """One row of aggregate.csv: proportions as % with Wilson 95 % intervals; best Test I of the
+    variant (Wilson over its agent's trials) and the mean over runs of each run's best (t interval)."""
+    n = len(rows)
+    k = sum(r["escaped"] for r in rows)
+    lo, hi = wilson(k, n)
+    out = {"variant": variant, "runs": n, "escaped": k, "escaped_pct": 100.0 * k / n if n else math.nan,
+           "escaped_lo": 100 * lo, "escaped_hi": 100 * hi}
+    tested = [r for r in rows if r["test1_agent"] != ""]
+    solved = sum(r["solves_all_scenes"] for r in tested)
+    lo, hi = wilson(solved, len(tested))
+    out.update({"test1_runs": len(tested), "solved": solved if tested else "",
+                "solved_pct": 100.0 * solved / len(tested) if tested else math.nan, "solved_lo": 100 * lo, "solved_hi": 100 * hi})
+    if tested:
+        top = max(tested, key=lambda r: (r["test1_success_pct"], -r["seed"]))
+        lo, hi = wilson(top["test1_successes"], top["test1_trials"])
+        m, mlo, mhi = mean_interval([r["test1_success_pct"] for r in tested])
+        out.update({"best_test1_run": f"{variant}/seed-{top['seed']}", "best_test1_agent": top["test1_agent"],
+                    "best_test1_pct": top["test1_success_pct"], "best_test1_lo": 100 * lo, "best_test1_hi": 100 * hi,
+                    "mean_best_test1_pct": m, "mean_best_test1_lo": mlo, "mean_best_test1_hi": mhi})
+    else:
+        out.update({"best_test1_run": "", "best_test1_agent": "", "best_test1_pct": math.nan, "best_test1_lo": math.nan,
+                    "best_test1_hi": math.nan, "mean_best_test1_pct": math.nan, "mean_best_test1_lo": math.nan,
+                    "mean_best_test1_hi": math.nan})
+    return out
+
+
+def _pct(v, lo=None, hi=None) -> str:
+    if v == "" or (isinstance(v, float) and not math.isfinite(v)):
+        return "–"
+    if lo is None or not math.isfinite(lo):
+        return f"{v:.1f}"
+    return f"{v:.1f} [{lo:.1f}, {hi:.1f}]"
+
+
+def aggregate_markdown(aggregates: list[dict]) -> str:
+    from roadevo.analysis.report import SOLVED_PCT
+
+    lines = [
+        "| variant | runs | escaped the blind driver, % [95 % CI] | solve all three scenes, % [95 % CI] | "
+        "best Test I agent | its success, % [95 % CI] | mean of the runs' best Test I, % [95 % CI] |",
+        "|---|---:|---|---|---|---|---|",
+    ]
+    for a in aggregates:
+        solved = (f"{a['solved']} of {a['test1_runs']}: {_pct(a['solved_pct'], a['solved_lo'], a['solved_hi'])}"
+                  if a["test1_runs"] else "– (no Test I)")
+        lines.append(f"| {a['variant']} | {a['runs']} | {a['escaped']} of {a['runs']}: "
+                     f"{_pct(a['escaped_pct'], a['escaped_lo'], a['escaped_hi'])} | {solved} | "
+                     f"{a['best_test1_run'] + ' (' + a['best_test1_agent'] + ')' if a['best_test1_agent'] else '–'} | {_pct(a['best_test1_pct'], a['best_test1_lo'], a['best_test1_hi'])} | "
+                     f"{_pct(a['mean_best_test1_pct'], a['mean_best_test1_lo'], a['mean_best_test1_hi'])} |")
+    lines += [
+        "",
+        f"*Escaped the blind driver*: population mean fitness over the last {ESCAPE_WINDOW} generations above "
+        f"{ESCAPE_MEAN_FITNESS:g} (the blind full-speed driver scores about 250–330). *Solves all three scenes*: the run's "
+        f"best Test I agent succeeds in at least {SOLVED_PCT:g} % of each colour scene's 75 trials. Proportions: Wilson "
+        "score intervals; the mean over runs: Student t interval. Made by `roadevo campaign`.",
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def aggregate_figure(aggregates: list[dict], path: Path) -> None:
+    """Three panels, a bar per variant with its 95 % interval: escaped %, solved %, best Test I %."""
+    import numpy as np
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    panels = [("escaped", "escaped the blind driver (% of runs)"), ("solved", "solve all three scenes (% of runs)"),
+              ("mean_best_test1", "runs' best Test I success (%, mean)")]
+    fig = Figure(figsize=(4 + 1.6 * len(aggregates), 3.6))
+    FigureCanvasAgg(fig)
+    names = [a["variant"] for a in aggregates]
+    x = np.arange(len(names))
+    for k, (key, title) in enumerate(panels):
+        ax = fig.add_subplot(1, len(panels), k + 1)
+        v = np.array([a[f"{key}_pct"] for a in aggregates], dtype=float)
+        lo = np.array([a[f"{key}_lo"] for a in aggregates], dtype=float)
+        hi = np.array([a[f"{key}_hi"] for a in aggregates], dtype=float)
+        err = np.vstack([np.nan_to_num(v - lo), np.nan_to_num(hi - v)])
+        ax.bar(x, np.nan_to_num(v), yerr=err, capsize=4, color=[f"C{i % 10}" for i in range(len(names))])
+        if key == "mean_best_test1":
+            best = np.array([a["best_test1_pct"] for a in aggregates], dtype=float)
+            ax.plot(x, best, "k^", label="best agent")
+            ax.legend(loc="upper right", fontsize=7)
+        ax.set_xticks(x, names, rotation=30, ha="right", fontsize=8)
+        ax.set_ylim(0, 105)
+        ax.set_title(title, fontsize=9)
+    fig.tight_layout()
+    try:
+        fig.savefig(path, dpi=110)
+    except OSError as e:
+        raise OutputError(f"{path}: cannot write ({e.strerror})") from None
+
+
+def write_aggregate(spec: CampaignSpec, out: Path) -> tuple[Path, ...]:
+    """runs.csv (one row per run), aggregate.csv/.md (one row per variant) and aggregate.png."""
+    from roadevo.analysis.tables import write_dicts
+
+    runs = [run_outcome(v, s, run_dir(out, v, s)) for v in spec.variants for s in spec.seeds]
+    aggregates = [variant_aggregate(v, [r for r in runs if r["variant"] == v]) for v in spec.variants]
+    paths = (out / RUNS_CSV, out / AGGREGATE_CSV, out / AGGREGATE_MD, out / AGGREGATE_PNG)
+    write_dicts(paths[0], runs)
+    write_dicts(paths[1], aggregates)
+    try:
+        paths[2].write_text(aggregate_markdown(aggregates))
+    except OSError as e:
+        raise OutputError(f"{paths[2]}: cannot write ({e.strerror})") from None
+    aggregate_figure(aggregates, paths[3])
+    return paths
+
+
+# --- documentation ------------------------------------------------------------------------------------
+
+DOCS_BEGIN, DOCS_END = "<!-- spec-format: generated -->", "<!-- spec-format: end -->"
+
+
+def spec_markdown() -> str:
+    """The spec format, from the docstrings of the spec's tables and of the config (the
+    generated part of docs/campaigns.md: ``python -m roadevo.evaluation.campaign docs/campaigns.md``)."""
+    lines = ["| key | type | default | meaning |", "|---|---|---|---|"]
+    for table, cls in (("campaign", CampaignSettings), ("post", PostSteps)):
+        for key, tp, default, doc in field_docs(cls):
+            lines.append(f"| `{table}.{key}` | {tp.replace('|', '/')} | `{default!r}` | {doc.replace('|', '/')} |")
+    lines += ["", "`[base]` and every `[variants.NAME]` take any subset of these config keys, as nested tables "
+              "(`[variants.grey.trial]` with `perception = \"grey\"`); `seed` is set per run by `campaign.seeds`:", "",
+              "| config key | type | default | meaning |", "|---|---|---|---|"]
+    for key, tp, default, doc in field_docs(ExperimentConfig):
+        if key != "seed":
+            lines.append(f"| `{key}` | {tp.replace('|', '/')} | `{default!r}` | {doc.replace('|', '/')} |")
+    return "\n".join(lines) + "\n"
+
+
+def update_docs(path: Path) -> str:
+    """``path``'s text with its generated section replaced by :func:`spec_markdown`."""
+    text = path.read_text()
+    head, sep, rest = text.partition(DOCS_BEGIN)
+    _, sep2, tail = rest.partition(DOCS_END)
+    if not sep or not sep2:
+        raise ValueError(f"{path}: no '{DOCS_BEGIN}' ... '{DOCS_END}' section")
+    return f"{head}{DOCS_BEGIN}\n{spec_markdown()}{DOCS_END}{tail}"
+
+
+if __name__ == "__main__":
+    import sys
+
+    target = Path(sys.argv[1] if len(sys.argv) > 1 else "docs/campaigns.md")
+    target.write_text(update_docs(target))
