@@ -1,0 +1,222 @@
+"""Campaigns: spec validation, local runs equal to single runs, resuming, refusing a changed
+spec, damaged run directories, the aggregate. Ray: tests/evaluation/test_campaign_ray.py."""
+
+import csv
+import math
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import tomli_w
+
+from roadevo.cli.main import main
+from roadevo.config import config_from_dict
+from roadevo.errors import CampaignError
+from roadevo.evaluation.campaign import (ESCAPE_MEAN_FITNESS, load_spec, mean_interval, run_campaign, spec_from_dict,
+                                         variant_aggregate, wilson)
+from roadevo.evaluation.multirun import Backend
+from roadevo.evolution.run import evolve
+
+BASE = {
+    "generations": 3,
+    "ga": {"population": 6, "elites": 1, "parents": 3},
+    "environments": {"roads_per_generation": 1, "scenes": [1, 2], "tiles": 8},
+    "trial": {"max_steps": 30},
+    "run": {"checkpoint_seconds": 0.0},
+}
+SPEC = {"campaign": {"seeds": [4, 5]}, "base": BASE,
+        "variants": {"dynamic": {}, "grey": {"trial": {"perception": "grey"}}}}
+
+
+def write_spec(path: Path, spec: dict = SPEC) -> Path:
+    path.write_text(tomli_w.dumps(spec))
+    return path
+
+
+def deterministic_columns(run_dir: Path):
+    with open(run_dir / "generations.csv", newline="") as f:
+        return [{k: v for k, v in r.items() if k != "seconds"} for r in csv.DictReader(f)]
+
+
+def assert_same_run(a: Path, b: Path):
+    """Two run directories hold the same run: every file, bit for bit, except the wall-clock seconds."""
+    files = lambda d: sorted(p.name for p in d.iterdir() if p.is_file())  # noqa: E731
+    assert files(a) == files(b)
+    assert (a / "config.toml").read_text() == (b / "config.toml").read_text()
+    assert deterministic_columns(a) == deterministic_columns(b)
+    assert np.array_equal(np.load(a / "best_genomes.npy"), np.load(b / "best_genomes.npy"))
+    with np.load(a / "checkpoint.npz") as x, np.load(b / "checkpoint.npz") as y:
+        assert np.array_equal(x["population"], y["population"])
+        assert int(x["next_generation"]) == int(y["next_generation"])
+
+
+@pytest.fixture(scope="module")
+def single_runs(tmp_path_factory):
+    """Each variant × seed evolved alone by ``evolve``, as ``roadevo evolve`` does."""
+    root = tmp_path_factory.mktemp("single")
+    spec = spec_from_dict(SPEC, "spec")
+    for v in spec.variants:
+        for s in spec.seeds:
+            evolve(spec.run_config(v, s), root / v / f"seed-{s}")
+    return root
+
+
+@pytest.fixture(scope="module")
+def local_campaign(tmp_path_factory):
+    root = tmp_path_factory.mktemp("campaign")
+    spec_file = write_spec(root / "spec.toml")
+    run_campaign(load_spec(spec_file), root / "out", Backend(workers=1), quiet=True)
+    return spec_file, root / "out"
+
+
+def test_local_campaign_equals_single_runs(local_campaign, single_runs):
+    _, out = local_campaign
+    for v in ("dynamic", "grey"):
+        for s in (4, 5):
+            assert_same_run(out / v / f"seed-{s}", single_runs / v / f"seed-{s}")
+    assert {p.name for p in out.iterdir()} == {"campaign.toml", "dynamic", "grey", "runs.csv", "aggregate.csv", "aggregate.md", "aggregate.png"}
+    rows = list(csv.DictReader(open(out / "aggregate.csv")))
+    assert [(r["variant"], r["runs"], r["escaped"]) for r in rows] == [("dynamic", "2", "0"), ("grey", "2", "0")]
+    assert "escaped the blind driver" in (out / "aggregate.md").read_text()
+
+
+def test_rerun_skips_finished_runs_and_a_changed_spec_is_refused(local_campaign, tmp_path, capsys):
+    spec_file, out = local_campaign
+    before = {p: p.stat().st_mtime_ns for p in out.glob("*/seed-*/*")}
+    assert main(["campaign", str(spec_file), "--out", str(out), "--workers", "1"]) == 0
+    assert "4 of 4 runs finished already" in capsys.readouterr().out
+    assert {p: p.stat().st_mtime_ns for p in out.glob("*/seed-*/*")} == before
+    changed = {**SPEC, "campaign": {"seeds": [4, 5, 6]},
+               "variants": {"dynamic": {}, "grey": {"trial": {"perception": "grey", "max_steps": 31}}}}
+    assert main(["campaign", str(write_spec(tmp_path / "changed.toml", changed)), "--out", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "changed.toml no longer describes the campaign" in err and "(2 changes)" in err
+    assert "seeds: was [4, 5], now [4, 5, 6]" in err and "variants.grey.trial.max_steps: was 30, now 31" in err
+
+
+@pytest.mark.parametrize("spec, message", [
+    ({**SPEC, "variants": {"grey": {"trial": {"perceptoin": "grey"}}}}, r"spec.toml \[variants.grey\]: unknown key 'trial.perceptoin'"),
+    ({**SPEC, "variants": {"grey": {"trial": {"max_steps": 0}}}}, r"\[variants.grey\]: 'trial.max_steps' = 0 is out of range"),
+    ({**SPEC, "variants": {"a": {"seed": 3}}}, r"\[variants.a\]: 'seed' is set per run by 'campaign.seeds'"),
+    ({**SPEC, "variants": {}}, r"spec.toml: no variants"),
+    ({**SPEC, "variants": {"a/b": {}}}, r"\[variants.a/b\]: a variant name must be a directory name"),
+    ({**SPEC, "campaign": {"seeds": [1, 1]}}, r"'campaign.seeds' = \[1, 1\] repeats a seed"),
+    ({**SPEC, "campaign": {"seeds": "1"}}, r"spec.toml: 'campaign.seeds' must be a list"),
+    ({**SPEC, "post": {"test1_top": -1}}, r"'post.test1_top' = -1 must be >= 0"),
+    ({**SPEC, "post": {"top": 1}}, r"spec.toml: unknown key 'post.top'"),
+    ({**SPEC, "variant": {}}, r"spec.toml: unknown table or key 'variant'"),
+    ({**SPEC, "campaign": {"seeds": [1], "base": "nowhere.toml"}}, r"nowhere.toml: cannot read the base config"),
+])
+def test_bad_specs_are_refused_naming_file_and_key(tmp_path, capsys, spec, message):
+    import re
+
+    path = write_spec(tmp_path / "spec.toml", spec)
+    assert main(["campaign", str(path), "--out", str(tmp_path / "out"), "--quiet"]) == 2
+    assert re.search(message, capsys.readouterr().err)
+    assert not (tmp_path / "out").exists()
+
+
+def test_base_file_inline_base_and_variant_layer(tmp_path):
+    (tmp_path / "base.toml").write_text('generations = 7\n[trial]\nmax_steps = 50\nperception = "grey"\n')
+    spec = spec_from_dict({"campaign": {"base": "base.toml", "seeds": [2]}, "base": {"trial": {"max_steps": 60}},
+                           "variants": {"a": {}, "b": {"trial": {"perception": "fixed"}}}}, "s", tmp_path)
+    a, b = spec.run_config("a", 2), spec.run_config("b", 2)
+    assert (a.generations, a.trial.max_steps, a.trial.perception, a.seed) == (7, 60, "grey", 2)
+    assert (b.trial.max_steps, b.trial.perception) == (60, "fixed")
+
+
+def test_damaged_run_directories_in_a_campaign(local_campaign, single_runs, tmp_path):
+    spec_file, finished = local_campaign
+    out = tmp_path / "out"
+    shutil.copytree(finished, out)
+
+    def drop_last_generation(run):
+        lines = (run / "generations.csv").read_text().splitlines(keepends=True)
+        (run / "generations.csv").write_text("".join(lines[:-1]))
+
+    # truncated latest checkpoint: falls back to the previous one and ends identical
+    trunc = out / "dynamic" / "seed-4"
+    drop_last_generation(trunc)
+    data = (trunc / "checkpoint.npz").read_bytes()
+    (trunc / "checkpoint.npz").write_bytes(data[:100])
+    # checkpoints gone but generations recorded: refused, named
+    gone = out / "grey" / "seed-5"
+    drop_last_generation(gone)
+    (gone / "checkpoint.npz").unlink()
+    (gone / "checkpoint.prev.npz").unlink()
+    with pytest.raises(CampaignError) as e:
+        run_campaign(load_spec(spec_file), out, Backend(workers=1), quiet=True)
+    assert "1 of 4 runs failed (the others are complete)" in str(e.value)
+    assert "grey/seed-5" in str(e.value) and "checkpoint.npz: missing, but generations.csv records 2 generations" in str(e.value)
+    (trunc / "checkpoint.damaged.npz").unlink()
+    assert_same_run(trunc, single_runs / "dynamic" / "seed-4")
+
+
+@pytest.mark.slow
+def test_killed_campaign_driver_reruns_to_identical_files(tmp_path, single_runs):
+    spec = {**SPEC, "base": {**BASE, "generations": 30}, "variants": {"dynamic": {}}, "campaign": {"seeds": [4]}}
+    spec_file = write_spec(tmp_path / "spec.toml", spec)
+    cmd = [sys.executable, "-m", "roadevo", "campaign", str(spec_file), "--out", str(tmp_path / "out"), "--workers", "1", "--quiet"]
+    run = tmp_path / "out" / "dynamic" / "seed-4"
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 240
+    while time.time() < deadline and not ((run / "generations.csv").exists() and (run / "generations.csv").read_text().count("\n") > 4):
+        time.sleep(0.02)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert 0 < (run / "generations.csv").read_text().count("\n") - 1 < 30, "the kill should land mid-run"
+    subprocess.run(cmd, check=True, timeout=600)
+    evolve(config_from_dict({**BASE, "generations": 30, "seed": 4}), tmp_path / "alone")
+    assert_same_run(run, tmp_path / "alone")
+
+
+def test_post_steps_and_aggregate_of_one_run(tmp_path):
+    spec = {**SPEC, "base": {**BASE, "generations": 2}, "variants": {"dynamic": {}}, "campaign": {"seeds": [4]},
+            "post": {"test1_top": 1, "test2_roads": 1}}
+    out = tmp_path / "out"
+    run_campaign(spec_from_dict(spec, "spec"), out, Backend(workers=1), quiet=True)
+    run = out / "dynamic" / "seed-4"
+    assert (run / "test1" / "table2.md").exists() and (run / "test2" / "figure6.png").exists()
+    [row] = list(csv.DictReader(open(out / "runs.csv")))
+    assert row["test1_trials"] == "225" and row["solves_all_scenes"] == "0" and row["escaped"] == "0"
+    [agg] = list(csv.DictReader(open(out / "aggregate.csv")))
+    assert agg["best_test1_run"] == "dynamic/seed-4" and agg["test1_runs"] == "1" and agg["solved"] == "0"
+    assert (out / "aggregate.png").stat().st_size > 1000
+
+
+def test_intervals_and_the_escape_rule():
+    lo, hi = wilson(0, 10)
+    assert lo == 0 and math.isclose(hi, 0.2775, abs_tol=1e-4)
+    lo, hi = wilson(1, 10)
+    assert math.isclose(lo, 0.0179, abs_tol=1e-4) and math.isclose(hi, 0.4042, abs_tol=1e-4)
+    m, lo, hi = mean_interval([1.0, 2.0, 3.0])
+    assert m == 2.0 and math.isclose(hi - m, 4.303 * 1 / math.sqrt(3), rel_tol=1e-6)
+    from roadevo.evaluation.campaign import escaped_blind_driver
+
+    blind = [{"mean_fitness": 290.0}] * 150
+    assert escaped_blind_driver(blind) == (290.0, False)
+    follows = blind[:100] + [{"mean_fitness": ESCAPE_MEAN_FITNESS + 1}] * 100
+    assert escaped_blind_driver(follows)[1]
+    rows = [{"seed": s, "escaped": e, "test1_agent": "", "solves_all_scenes": ""} for s, e in [(1, 1), (2, 0), (3, 0)]]
+    agg = variant_aggregate("v", rows)
+    assert agg["escaped"] == 1 and math.isclose(agg["escaped_pct"], 100 / 3) and agg["test1_runs"] == 0
+
+
+def test_campaigns_doc_is_current():
+    from roadevo.evaluation.campaign import update_docs
+
+    doc = Path(__file__).resolve().parents[2] / "docs" / "campaigns.md"
+    assert doc.read_text() == update_docs(doc), "regenerate: python -m roadevo.evaluation.campaign docs/campaigns.md"
+
+
+def test_experiment_campaign_specs_are_valid():
+    specs = sorted((Path(__file__).resolve().parents[2] / "experiments").glob("*.campaign.toml"))
+    assert specs
+    for path in specs:
+        load_spec(path)
