@@ -6,6 +6,7 @@ import signal
 import threading
 import time
 
+import numpy as np
 import pytest
 
 from roadevo.evaluation.campaign import load_spec, run_campaign, spec_from_dict
@@ -76,3 +77,24 @@ def _catch(errors, f, *args):
         f(*args)
     except BaseException as e:  # reported by the test's thread
         errors.append(e)
+
+
+def test_a_refused_run_on_ray_is_named_and_the_others_complete(local_ray, local_campaign, tmp_path):  # noqa: F811
+    import shutil
+
+    from roadevo.errors import CampaignError
+
+    spec_file, finished = local_campaign
+    out = tmp_path / "out"
+    shutil.copytree(finished, out)
+    bad = out / "dynamic" / "seed-5"
+    with np.load(bad / "checkpoint.npz") as z:
+        arrays = {k: z[k] for k in z.files}
+    arrays["population"][2, 0] = np.nan
+    (bad / "checkpoint.prev.npz").unlink()
+    with open(bad / "checkpoint.npz", "wb") as f:
+        np.savez(f, **arrays)
+    lines = (bad / "generations.csv").read_text().splitlines(keepends=True)
+    (bad / "generations.csv").write_text("".join(lines[:-1]))  # unfinished, so the rerun opens it
+    with pytest.raises(CampaignError, match=r"(?s)1 of 4 runs failed.*dynamic/seed-5.*checkpoint.npz: damaged checkpoint: checksum mismatch"):
+        run_campaign(load_spec(spec_file), out, Backend(ray_address=""), quiet=True)

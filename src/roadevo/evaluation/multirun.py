@@ -296,7 +296,7 @@ def _init_ray(address: str):
 
         raise OptionalDependencyError(f"--ray needs Ray: {RAY_INSTALL}") from None
     if not ray.is_initialized():
-        ray.init(address=address or None, include_dashboard=False, log_to_driver=False)
+        ray.init(address=address or None, include_dashboard=False)  # the tasks' stderr (a checkpoint fallback) reaches the user
     return ray
 
 
@@ -307,7 +307,7 @@ def ray_threads(backend: Backend, n_runs: int, cluster_cpus: float) -> int:
 
 
 def _execute_on_ray(todo, backend: Backend, generations, progress: Progress, finished) -> None:
-    from roadevo.errors import RoadevoError
+    from roadevo.errors import CampaignError, RoadevoError
 
     ray = _init_ray(backend.ray_address)
     from ray.util.queue import Queue
@@ -330,11 +330,15 @@ def _execute_on_ray(todo, backend: Backend, generations, progress: Progress, fin
                 try:
                     finished(index, ray.get(ref))
                 except ray.exceptions.RayTaskError as e:
-                    cause = e.as_instanceof_cause()
-                    if isinstance(cause, RoadevoError):
-                        finished(index, error=cause)
+                    if isinstance(e.cause, RoadevoError):
+                        finished(index, error=e.cause)
                     else:
                         raise
+                except (ray.exceptions.WorkerCrashedError, ray.exceptions.NodeDiedError, ray.exceptions.OutOfMemoryError) as e:
+                    # retries spent: the run keeps its checkpoint, and a rerun resumes it
+                    finished(index, error=CampaignError(
+                        f"its Ray worker died {backend.ray_retries + 1} times ({type(e).__name__}); rerun the command "
+                        "to resume it from its checkpoint"))
         drain()
     finally:
         for ref in pending:
