@@ -220,3 +220,11 @@ def test_experiment_campaign_specs_are_valid():
     assert specs
     for path in specs:
         load_spec(path)
+
+
+def test_help(capsys):
+    with pytest.raises(SystemExit) as e:
+        main(["campaign", "--help"])
+    assert e.value.code == 0
+    text = capsys.readouterr().out
+    assert all(w in text for w in ["[variants.grey.trial]", "--ray", "--workers", "aggregate.md", "resumes"])
