@@ -9,8 +9,13 @@ start and scheduling) show against runs of a few seconds; a paper run (2000 gene
 population 60, about 8 min) amortises them completely. Each backend runs the same campaign
 into a fresh directory; the run directories are then checked identical.
 
-``ray_overhead_per_run_s`` is (wall time on Ray − the local 2-worker wall time) / runs, with
-Ray's own start (``ray.init``) reported apart as ``ray_init_s``.
+A backend's ``overhead_per_run_s`` is the slot time its runs did not spend in generations:
+(wall time × slots − the runs' own generation seconds from generations.csv) / runs, where the
+slots are the workers (Ray: the CPUs given to ``ray.init``). It holds spawning, loading the
+compiled kernels, scheduling and the gaps between runs; ``ray_overhead_per_run_s`` is Ray's
+minus the local 2 workers', and ``ray_overhead_vs_run`` that over a run's own time. Ray's
+start (``ray.init``) is reported apart as ``ray_init_s``. On a loaded machine every number
+moves: the JSON records the load average before and after.
 """
 
 from __future__ import annotations
@@ -40,7 +45,7 @@ def _spec(runs: int, generations: int):
     }, "benchmark")
 
 
-def _timed(spec, out: Path, backend: Backend) -> dict:
+def _timed(spec, out: Path, backend: Backend, slots: int) -> dict:
     t0 = time.perf_counter()
     result = run_campaign(spec, out, backend, quiet=True)
     wall = time.perf_counter() - t0
@@ -48,16 +53,18 @@ def _timed(spec, out: Path, backend: Backend) -> dict:
     generations = sum(s.generations for s in runs)
     run_seconds = [sum(r["seconds"] for r in read_generations(s.out)) for s in runs]
     return {"wall_s": round(wall, 2), "generations": generations, "generations_per_s": round(generations / wall, 2),
-            "mean_run_compute_s": round(float(np.mean(run_seconds)), 2)}
+            "mean_run_compute_s": round(float(np.mean(run_seconds)), 2),
+            "overhead_per_run_s": round((wall * slots - sum(run_seconds)) / len(runs), 2)}
 
 
 def measure_campaign(runs: int = 4, generations: int = 20, ray: bool = True) -> dict:
     spec = _spec(runs, generations)
     root = Path(tempfile.mkdtemp(prefix="roadevo-campaign-bench-"))
-    out = {"runs": runs, "generations_per_run": generations, "cores": os.cpu_count()}
+    out = {"runs": runs, "generations_per_run": generations, "cores": os.cpu_count(),
+           "load_average_before": round(os.getloadavg()[0], 2)}
     try:
-        out["local_1_worker"] = _timed(spec, root / "w1", Backend(workers=1, threads=1))
-        out["local_2_workers"] = _timed(spec, root / "w2", Backend(workers=2, threads=1))
+        out["local_1_worker"] = _timed(spec, root / "w1", Backend(workers=1, threads=1), 1)
+        out["local_2_workers"] = _timed(spec, root / "w2", Backend(workers=2, threads=1), 2)
         if ray:
             import ray as ray_module
 
@@ -65,13 +72,15 @@ def measure_campaign(runs: int = 4, generations: int = 20, ray: bool = True) -> 
             ray_module.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
             out["ray_init_s"] = round(time.perf_counter() - t0, 2)
             try:
-                out["ray_local_2_cpus"] = _timed(spec, root / "ray", Backend(ray_address="", threads=1))
+                out["ray_local_2_cpus"] = _timed(spec, root / "ray", Backend(ray_address="", threads=1), 2)
             finally:
                 ray_module.shutdown()
-            out["ray_overhead_per_run_s"] = round((out["ray_local_2_cpus"]["wall_s"] - out["local_2_workers"]["wall_s"]) / runs, 2)
-            out["ray_overhead_vs_run_compute"] = round(out["ray_overhead_per_run_s"] / out["local_2_workers"]["mean_run_compute_s"], 3)
+            extra = out["ray_local_2_cpus"]["overhead_per_run_s"] - out["local_2_workers"]["overhead_per_run_s"]
+            out["ray_overhead_per_run_s"] = round(extra, 2)
+            out["ray_overhead_vs_run"] = round(extra / out["ray_local_2_cpus"]["mean_run_compute_s"], 3)
         names = [k for k in ("w1", "w2", "ray") if (root / k).exists()]
         best = [np.load(root / k / "bench" / "seed-1" / "best_genomes.npy") for k in names]
+        out["load_average_after"] = round(os.getloadavg()[0], 2)
         out["identical_run_dirs"] = all(np.array_equal(best[0], b) for b in best[1:])
     finally:
         shutil.rmtree(root, ignore_errors=True)
