@@ -11,11 +11,12 @@ into a fresh directory; the run directories are then checked identical.
 
 A backend's ``overhead_per_run_s`` is the slot time its runs did not spend in generations:
 (wall time × slots − the runs' own generation seconds from generations.csv) / runs, where the
-slots are the workers (Ray: the CPUs given to ``ray.init``). It holds spawning, loading the
-compiled kernels, scheduling and the gaps between runs; ``ray_overhead_per_run_s`` is Ray's
-minus the local 2 workers', and ``ray_overhead_vs_run`` that over a run's own time. Ray's
-start (``ray.init``) is reported apart as ``ray_init_s``. On a loaded machine every number
-moves: the JSON records the load average before and after.
+slots are the workers (Ray: the CPUs given to ``ray.init``). It holds process starts and
+imports, scheduling and the gaps between runs (loading the compiled kernels falls in a run's
+first generation). ``ray_overhead_per_run_s`` is Ray's minus the local 2 workers', and
+``ray_overhead_vs_run`` that over a run's own time. Ray's start (``ray.init``) is reported
+apart as ``ray_init_s``. On a loaded machine every number moves: the JSON records the load
+average before and after.
 """
 
 from __future__ import annotations

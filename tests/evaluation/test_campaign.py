@@ -71,7 +71,7 @@ def single_runs(tmp_path_factory):
 def local_campaign(tmp_path_factory):
     root = tmp_path_factory.mktemp("campaign")
     spec_file = write_spec(root / "spec.toml")
-    run_campaign(load_spec(spec_file), root / "out", Backend(workers=1), quiet=True)
+    run_campaign(load_spec(spec_file), root / "out", Backend(workers=2, threads=1), quiet=True)  # two spawned workers
     return spec_file, root / "out"
 
 
