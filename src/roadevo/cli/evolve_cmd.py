@@ -17,7 +17,8 @@ def register(sub) -> None:
             "Evolve CTRNN controllers. Without --config this is the paper's experiment: population 60, "
             "2000 generations, 6 new environments per generation (2 roads x 3 colour scenes). "
             "The run directory receives config.toml, generations.csv, best_genomes.npy and a checkpoint "
-            "written atomically every run.checkpoint_seconds; --resume continues a killed run exactly."
+            "written atomically every run.checkpoint_seconds (the one before kept as checkpoint.prev.npz, to fall back to "
+            "if the latest is damaged); --resume validates it and continues a killed run exactly."
         ),
     )
     p.add_argument("--config", type=Path, help="TOML file overriding any part of the default config (see docs/configuration.md)")

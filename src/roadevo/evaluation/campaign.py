@@ -307,6 +307,7 @@ def run_campaign(spec: CampaignSpec, out: str | Path, backend: Backend = Backend
         summaries[variant].append(executed.get(run.index) or summary_of(run.out, run.seed))
     files = write_aggregate(spec, out)
     if not quiet:
+        print(files[2].read_text(), end="")
         print(f"wrote {', '.join(str(f) for f in files)}")
     return CampaignResult(out, summaries, files)
 
