@@ -18,8 +18,7 @@ import tomli_w
 from roadevo.cli.main import main
 from roadevo.config import config_from_dict
 from roadevo.errors import CampaignError
-from roadevo.evaluation.campaign import (ESCAPE_MEAN_FITNESS, load_spec, mean_interval, run_campaign, spec_from_dict,
-                                         variant_aggregate, wilson)
+from roadevo.evaluation.campaign import load_spec, mean_interval, run_campaign, spec_from_dict, variant_aggregate
 from roadevo.evaluation.multirun import Backend
 from roadevo.evolution.run import evolve
 
@@ -190,22 +189,15 @@ def test_post_steps_and_aggregate_of_one_run(tmp_path):
     assert (out / "aggregate.png").stat().st_size > 1000
 
 
-def test_intervals_and_the_escape_rule():
-    lo, hi = wilson(0, 10)
-    assert lo == 0 and math.isclose(hi, 0.2775, abs_tol=1e-4)
-    lo, hi = wilson(1, 10)
-    assert math.isclose(lo, 0.0179, abs_tol=1e-4) and math.isclose(hi, 0.4042, abs_tol=1e-4)
+def test_intervals_and_the_variant_aggregate():
     m, lo, hi = mean_interval([1.0, 2.0, 3.0])
     assert m == 2.0 and math.isclose(hi - m, 4.303 * 1 / math.sqrt(3), rel_tol=1e-6)
-    from roadevo.evaluation.campaign import escaped_blind_driver
-
-    blind = [{"mean_fitness": 290.0}] * 150
-    assert escaped_blind_driver(blind) == (290.0, False)
-    follows = blind[:100] + [{"mean_fitness": ESCAPE_MEAN_FITNESS + 1}] * 100
-    assert escaped_blind_driver(follows)[1]
-    rows = [{"seed": s, "escaped": e, "test1_agent": "", "solves_all_scenes": ""} for s, e in [(1, 1), (2, 0), (3, 0)]]
+    assert math.isnan(mean_interval([5.0])[1])
+    rows = [{"seed": s, "escaped": e, "follower": f, "test1_agent": "", "solves_all_scenes": ""}
+            for s, e, f in [(1, 1, 1), (2, 1, 0), (3, 0, 0)]]
     agg = variant_aggregate("v", rows)
-    assert agg["escaped"] == 1 and math.isclose(agg["escaped_pct"], 100 / 3) and agg["test1_runs"] == 0
+    assert (agg["escaped"], agg["followers"], agg["test1_runs"]) == (2, 1, 0)
+    assert math.isclose(agg["escaped_pct"], 200 / 3) and 0 < agg["followers_lo"] < 100 / 3 < agg["followers_hi"]
 
 
 def test_campaigns_doc_is_current():

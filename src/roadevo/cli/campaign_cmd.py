@@ -21,7 +21,8 @@ SPEC.toml (docs/campaigns.md has every key):
 
 Outputs in --out: campaign.toml (the resolved spec), VARIANT/seed-S/ (ordinary run
 directories), runs.csv, aggregate.csv, aggregate.md, aggregate.png (per variant: runs that
-escaped the blind driver, that solve all three scenes, best Test I, with 95 % intervals).
+escaped the blind driver, road followers, runs that solve all three scenes, best
+Test I, with 95 % intervals).
 
 Rerunning the same command skips finished runs and resumes interrupted ones exactly; a spec
 that changed under an existing campaign is refused, naming what changed.

@@ -22,6 +22,8 @@ from pathlib import Path
 from roadevo.config import ExperimentConfig, _build, config_from_dict, config_to_dict, field_docs, load_config
 from roadevo.errors import CampaignError, ConfigError, OutputError
 from roadevo.evaluation.multirun import Backend, PlannedRun, RunSummary, execute_runs
+from roadevo.evaluation.outcomes import BLIND_DRIVER_CEILING, ESCAPE_WINDOW, FOLLOWER_FITNESS, run_outcome as records_outcome
+from roadevo.evaluation.outcomes import wilson_interval
 
 SPEC_FILE = "campaign.toml"
 """The resolved spec, saved in the campaign directory when it starts."""
@@ -30,16 +32,6 @@ TEST1_DIR, TEST2_DIR = "test1", "test2"
 """Post-step outputs, inside each run directory."""
 POSTEVALUATION_JSON = "postevaluation.json"
 """Written last by each post-evaluation: its presence means the step is complete."""
-
-ESCAPE_WINDOW = 100
-ESCAPE_MEAN_FITNESS = 400.0
-"""The blind-driver rule, defined here only. A run *escaped the blind driver* when the
-population's mean fitness, averaged over its last ``ESCAPE_WINDOW`` generations (all of them
-if fewer), exceeds ``ESCAPE_MEAN_FITNESS``. Driving straight ahead at full speed, blind, scores
-about 250–330 on the paper's fitness, and a population stuck there has mean ≈ best (see
-docs/results.md: nine of ten runs, last-100 means 251–321); the run that learnt to follow roads
-has a last-100 mean of the best of 931. The population mean, not the best, is used: one lucky
-road can lift a blind driver's best, not the whole population's mean for 100 generations."""
 
 Z95 = 1.959963984540054
 _T975 = (12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160, 2.145, 2.131,
@@ -324,17 +316,6 @@ def summary_of(run: Path, seed: int) -> RunSummary:
 # --- the aggregate ----------------------------------------------------------------------------------
 
 
-def wilson(k: int, n: int, z: float = Z95) -> tuple[float, float]:
-    """Wilson score interval of a proportion k/n (as fractions); (nan, nan) for n = 0."""
-    if n == 0:
-        return math.nan, math.nan
-    p = k / n
-    denom = 1 + z * z / n
-    centre = (p + z * z / (2 * n)) / denom
-    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denom
-    return max(0.0, centre - half), min(1.0, centre + half)
-
-
 def t975(df: int) -> float:
     """Student t 97.5 % quantile (table to 30 degrees of freedom, then the Cornish-Fisher term)."""
     if df < 1:
@@ -354,13 +335,6 @@ def mean_interval(values: list[float]) -> tuple[float, float, float]:
     return m, m - h, m + h
 
 
-def escaped_blind_driver(rows: list[dict]) -> tuple[float, bool]:
-    """(population mean fitness over the last ESCAPE_WINDOW generations, whether it escaped)."""
-    window = [r["mean_fitness"] for r in rows[-ESCAPE_WINDOW:] if math.isfinite(r["mean_fitness"])]
-    mean = sum(window) / len(window) if window else math.nan
-    return mean, bool(window) and mean > ESCAPE_MEAN_FITNESS
-
-
 def run_outcome(variant: str, seed: int, run: Path) -> dict:
     """One row of runs.csv."""
     from roadevo.analysis import tables
@@ -370,10 +344,13 @@ def run_outcome(variant: str, seed: int, run: Path) -> dict:
 
     rows = read_generations(run)
     best = max(rows, key=lambda r: r["best_fitness"])
-    last_mean, escaped = escaped_blind_driver(rows)
+    outcome = records_outcome(rows)
     row = {"variant": variant, "seed": seed, "run_dir": str(run), "generations": len(rows),
            "best_fitness": best["best_fitness"], "best_generation": best["generation"],
-           f"mean_fitness_last{ESCAPE_WINDOW}": last_mean, "escaped": int(escaped),
+           f"best_fitness_last{ESCAPE_WINDOW}": outcome.final_best, f"mean_fitness_last{ESCAPE_WINDOW}": outcome.final_mean,
+           "escaped": int(outcome.escaped),
+           "escape_generation": "" if outcome.escape_generation is None else outcome.escape_generation,
+           "follower": int(outcome.follower),
            "test1_agent": "", "test1_trials": "", "test1_successes": "", "test1_success_pct": ""}
     row.update({f"test1_scene{s}_pct": "" for s in TEST1_SCENES})
     row["solves_all_scenes"] = ""
@@ -394,17 +371,21 @@ def variant_aggregate(variant: str, rows: list[dict]) -> dict:
     variant (Wilson over its agent's trials) and the mean over runs of each run's best (t interval)."""
     n = len(rows)
     k = sum(r["escaped"] for r in rows)
-    lo, hi = wilson(k, n)
+    lo, hi = wilson_interval(k, n)
     out = {"variant": variant, "runs": n, "escaped": k, "escaped_pct": 100.0 * k / n if n else math.nan,
            "escaped_lo": 100 * lo, "escaped_hi": 100 * hi}
+    f = sum(r["follower"] for r in rows)
+    lo, hi = wilson_interval(f, n)
+    out.update({"followers": f, "followers_pct": 100.0 * f / n if n else math.nan, "followers_lo": 100 * lo,
+                "followers_hi": 100 * hi})
     tested = [r for r in rows if r["test1_agent"] != ""]
     solved = sum(r["solves_all_scenes"] for r in tested)
-    lo, hi = wilson(solved, len(tested))
+    lo, hi = wilson_interval(solved, len(tested))
     out.update({"test1_runs": len(tested), "solved": solved if tested else "",
                 "solved_pct": 100.0 * solved / len(tested) if tested else math.nan, "solved_lo": 100 * lo, "solved_hi": 100 * hi})
     if tested:
         top = max(tested, key=lambda r: (r["test1_success_pct"], -r["seed"]))
-        lo, hi = wilson(top["test1_successes"], top["test1_trials"])
+        lo, hi = wilson_interval(top["test1_successes"], top["test1_trials"])
         m, mlo, mhi = mean_interval([r["test1_success_pct"] for r in tested])
         out.update({"best_test1_run": f"{variant}/seed-{top['seed']}", "best_test1_agent": top["test1_agent"],
                     "best_test1_pct": top["test1_success_pct"], "best_test1_lo": 100 * lo, "best_test1_hi": 100 * hi,
@@ -428,21 +409,24 @@ def aggregate_markdown(aggregates: list[dict]) -> str:
     from roadevo.analysis.report import SOLVED_PCT
 
     lines = [
-        "| variant | runs | escaped the blind driver, % [95 % CI] | solve all three scenes, % [95 % CI] | "
-        "best Test I agent | its success, % [95 % CI] | mean of the runs' best Test I, % [95 % CI] |",
-        "|---|---:|---|---|---|---|---|",
+        "| variant | runs | escaped the blind driver, % [95 % CI] | road followers, % [95 % CI] | "
+        "solve all three scenes, % [95 % CI] | best Test I agent | its success, % [95 % CI] | "
+        "mean of the runs' best Test I, % [95 % CI] |",
+        "|---|---:|---|---|---|---|---|---|",
     ]
     for a in aggregates:
         solved = (f"{a['solved']} of {a['test1_runs']}: {_pct(a['solved_pct'], a['solved_lo'], a['solved_hi'])}"
                   if a["test1_runs"] else "– (no Test I)")
         lines.append(f"| {a['variant']} | {a['runs']} | {a['escaped']} of {a['runs']}: "
-                     f"{_pct(a['escaped_pct'], a['escaped_lo'], a['escaped_hi'])} | {solved} | "
+                     f"{_pct(a['escaped_pct'], a['escaped_lo'], a['escaped_hi'])} | {a['followers']} of {a['runs']}: "
+                     f"{_pct(a['followers_pct'], a['followers_lo'], a['followers_hi'])} | {solved} | "
                      f"{a['best_test1_run'] + ' (' + a['best_test1_agent'] + ')' if a['best_test1_agent'] else '–'} | {_pct(a['best_test1_pct'], a['best_test1_lo'], a['best_test1_hi'])} | "
                      f"{_pct(a['mean_best_test1_pct'], a['mean_best_test1_lo'], a['mean_best_test1_hi'])} |")
     lines += [
         "",
-        f"*Escaped the blind driver*: population mean fitness over the last {ESCAPE_WINDOW} generations above "
-        f"{ESCAPE_MEAN_FITNESS:g} (the blind full-speed driver scores about 250–330). *Solves all three scenes*: the run's "
+        f"*Escaped the blind driver*: the best fitness, averaged over the last {ESCAPE_WINDOW} generations, above "
+        f"{BLIND_DRIVER_CEILING:g} (the blind full-speed driver scores about 250–330); *road followers*: that average above "
+        f"{FOLLOWER_FITNESS:g} (the rules of `roadevo.evaluation.outcomes`). *Solves all three scenes*: the run's "
         f"best Test I agent succeeds in at least {SOLVED_PCT:g} % of each colour scene's 75 trials. Proportions: Wilson "
         "score intervals; the mean over runs: Student t interval. Made by `roadevo campaign`.",
     ]
