@@ -25,9 +25,13 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from roadevo.evaluation.outcomes import (  # noqa: E402
-    BLIND_DRIVER_CEILING, ESCAPE_WINDOW, FOLLOWER_FITNESS, run_outcome, running_mean, wilson_interval,
+    BLIND_DRIVER_CEILING, ESCAPE_WINDOW, FOLLOWER_FITNESS, rank_sum_test, run_outcome, running_mean, wilson_interval,
 )
 from roadevo.evolution.run import BEST_GENOMES_FILE, CONFIG_FILE, GENERATIONS_FILE, read_generations  # noqa: E402
+
+
+BASELINE = "first"
+"""The reading every other is compared with: roadevo's first reading."""
 
 
 def _runs(root: Path) -> dict[str, list[Path]]:
@@ -82,9 +86,15 @@ def main(argv=None) -> None:
         f"{ESCAPE_WINDOW} generations > {BLIND_DRIVER_CEILING:g}; follower: best fitness over the last {ESCAPE_WINDOW} "
         f"generations > {FOLLOWER_FITNESS:g}. Intervals: 95 % Wilson.",
         "",
-        "| reading | runs | escaped | 95 % interval | followers | 95 % interval | median escape generation | median final mean | best ever |",
-        "|---|---:|---:|---|---:|---|---:|---:|---:|",
+        f"Final best: the best fitness averaged over the last {ESCAPE_WINDOW} generations; against `{BASELINE}`: "
+        f"Mann–Whitney U of the reading's final bests against the `{BASELINE}` reading's (U / n1 n2 = the share of "
+        f"pairs where this reading's run is ahead) and its exact two-sided p.",
+        "",
+        "| reading | runs | escaped | 95 % interval | followers | 95 % interval | median escape generation | median final best | "
+        f"final best against `{BASELINE}`: U / n1 n2 (p) | best ever |",
+        "|---|---:|---:|---|---:|---|---:|---:|---|---:|",
     ]
+    baseline = [r["final_best"] for r in rows if r["reading"] == BASELINE]
     for reading in by_reading:
         rs = [r for r in rows if r["reading"] == reading]
         if not rs:
@@ -92,8 +102,14 @@ def main(argv=None) -> None:
         n, k, m = len(rs), sum(r["escaped"] for r in rs), sum(r["follower"] for r in rs)
         (elo, ehi), (flo, fhi) = wilson_interval(k, n), wilson_interval(m, n)
         esc = [r["escape_generation"] for r in rs if r["escape_generation"] != ""]
+        finals = [r["final_best"] for r in rs]
+        if baseline and reading != BASELINE:
+            u, p = rank_sum_test(finals, baseline)
+            versus = f"{u / (len(finals) * len(baseline)):.2f} ({p:.3f})"
+        else:
+            versus = "–"
         lines.append(f"| {reading} | {n} | {k} | {elo:.2f}–{ehi:.2f} | {m} | {flo:.2f}–{fhi:.2f} | "
-                     f"{statistics.median(esc) if esc else '–'} | {statistics.median(r['final_mean'] for r in rs):.1f} | "
+                     f"{statistics.median(esc) if esc else '–'} | {statistics.median(finals):.1f} | {versus} | "
                      f"{max(r['best_ever'] for r in rs):.1f} |")
     (args.out / "screen.md").write_text("\n".join(lines) + "\n")
     fig, axes = plt.subplots(1, len(curves), figsize=(3.2 * len(curves), 3.0), sharey=True, squeeze=False)

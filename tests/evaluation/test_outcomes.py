@@ -41,3 +41,27 @@ def test_escape_generation_is_where_the_running_mean_stays_above():
 def test_no_records_is_an_error():
     with pytest.raises(ValueError):
         run_outcome([])
+
+
+def test_rank_sum_test_by_hand():
+    from roadevo.evaluation.outcomes import rank_sum_test
+
+    # complete separation of 3 against 3: U = 9, two-sided p = 2 / C(6, 3) = 0.1
+    u, p = rank_sum_test([4.0, 5.0, 6.0], [1.0, 2.0, 3.0])
+    assert u == 9.0 and math.isclose(p, 0.1)
+    u, p = rank_sum_test([1.0, 2.0, 3.0], [4.0, 5.0, 6.0])
+    assert u == 0.0 and math.isclose(p, 0.1)
+    # interleaved samples: U at the centre, p = 1
+    u, p = rank_sum_test([1.0, 4.0], [2.0, 3.0])
+    assert u == 2.0 and math.isclose(p, 1.0)
+    # 10 against 10, fully separated: p = 2 / C(20, 10)
+    assert math.isclose(rank_sum_test(np.arange(10, 20), np.arange(10))[1], 2 / 184756)
+
+
+def test_rank_sum_null_distribution_is_calibrated():
+    """Under the null the test rejects at 5 % in at most ~5 % of draws (exact tests are conservative)."""
+    from roadevo.evaluation.outcomes import rank_sum_test
+
+    rng = np.random.default_rng(0)
+    rejected = np.mean([rank_sum_test(rng.normal(size=8), rng.normal(size=7))[1] <= 0.05 for _ in range(400)])
+    assert 0.01 <= rejected <= 0.075

@@ -81,3 +81,30 @@ def wilson_interval(successes: int, n: int, z: float = 1.959963984540054) -> tup
     centre = (p + z * z / (2 * n)) / denom
     half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denom
     return (max(0.0, centre - half), min(1.0, centre + half))
+
+
+def rank_sum_test(a, b) -> tuple[float, float]:
+    """Mann–Whitney U of sample ``a`` against ``b`` (U counts the pairs where a's value is larger,
+    ties half) and its exact two-sided p-value under the null of exchangeable samples, from the
+    distribution of the rank sum over all ways of choosing len(a) of the pooled ranks (exact for
+    distinct values; with ties the pooled midranks are used, conservatively rounded to halves)."""
+    a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
+    n1, n2 = a.size, b.size
+    if n1 == 0 or n2 == 0:
+        raise ValueError("both samples need at least one value")
+    u = float(sum((x > y) + 0.5 * (x == y) for x in a for y in b))
+    # number of n1-subsets of ranks 1..N by their sum of (rank - 1): U = that sum minus n1 (n1 - 1) / 2
+    n = n1 + n2
+    ways = np.zeros((n1 + 1, n1 * n + 1))
+    ways[0, 0] = 1.0
+    for r in range(n):
+        ways[1:, r:] = ways[1:, r:] + ways[:-1, : ways.shape[1] - r]
+    counts = ways[n1]
+    offset = n1 * (n1 - 1) // 2
+    dist = counts[offset : offset + n1 * n2 + 1]  # P(U = k) up to normalisation, k = 0 .. n1 n2
+    dist = dist / dist.sum()
+    centre = n1 * n2 / 2.0
+    extreme = abs(u - centre)
+    k = np.arange(dist.size)
+    p = float(dist[np.abs(k - centre) >= extreme - 1e-9].sum())
+    return u, min(1.0, p)
