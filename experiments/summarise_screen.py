@@ -119,7 +119,7 @@ def main(argv=None) -> None:
         ax.axhline(BLIND_DRIVER_CEILING, color="k", ls="--", lw=0.8)
         ax.set_title(f"{reading} ({len(cs)} runs)", fontsize=9)
         ax.set_xlabel("generation")
-    axes[0][0].set_ylabel("best fitness (20-generation running mean)")
+    axes[0][0].set_ylabel("best fitness, 20-gen. mean")
     fig.tight_layout()
     fig.savefig(args.out / "screen.png", dpi=110)
     print("\n".join(lines))
