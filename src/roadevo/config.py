@@ -20,6 +20,7 @@ from roadevo.controller.ctrnn import LEGACY_GENE_KEYS, GeneRanges
 from roadevo.errors import ConfigError
 from roadevo.evolution.fitness import FitnessParams
 from roadevo.evolution.ga import SELECTION_SCHEMES, GAParams
+from roadevo.optim import OPTIMIZER_NAMES, OptimizerConfig
 from roadevo.robot.kinematics import RobotParams
 
 
@@ -87,6 +88,7 @@ class ExperimentConfig:
     genes: GeneRanges = field(default_factory=GeneRanges)
     camera: Camera = field(default_factory=Camera)
     run: RunConfig = field(default_factory=RunConfig)
+    optimizer: OptimizerConfig = field(default_factory=OptimizerConfig)
 
 
 # (low, high) inclusive bounds of numeric fields, by dotted key
@@ -126,11 +128,20 @@ RANGES: dict[str, tuple[float, float]] = {
     "camera.grid": (1, 100),
     "run.checkpoint_seconds": (0.0, 1e6),
     "run.threads": (0, 4096),
+    "optimizer.cma_es.population": (2, 10**5),
+    "optimizer.cma_es.sigma": (1e-6, 10.0),
+    "optimizer.snes.population": (2, 10**5),
+    "optimizer.snes.sigma": (1e-6, 10.0),
+    "optimizer.snes.mean_learning_rate": (0.0, 100.0),
+    "optimizer.snes.sigma_learning_rate": (0.0, 100.0),
 }
 CHOICES: dict[str, tuple] = {
     "trial.perception": ("dynamic", "grey", "fixed"),
     "trial.sensor_preset": ("precise", "standard", "fast"),
     "ga.selection": SELECTION_SCHEMES,
+    "optimizer.name": OPTIMIZER_NAMES,
+    "optimizer.cma_es.start": ("uniform", "centre"),
+    "optimizer.snes.start": ("uniform", "centre"),
 }
 
 
@@ -202,6 +213,8 @@ def _check_consistency(cfg: ExperimentConfig, source: str) -> None:
         raise ConfigError(f"{source}: 'ga.elites' = {ga.elites} must be smaller than 'ga.population' = {ga.population}")
     if ga.parents > ga.population:
         raise ConfigError(f"{source}: 'ga.parents' = {ga.parents} must not exceed 'ga.population' = {ga.population}")
+    if cfg.optimizer.snes.population % 2:
+        raise ConfigError(f"{source}: 'optimizer.snes.population' = {cfg.optimizer.snes.population} must be even (mirrored samples)")
     for i, s in enumerate(cfg.environments.scenes):
         if s not in (1, 2, 3):
             raise ConfigError(f"{source}: 'environments.scenes[{i}]' = {s} is not a colour scene (1, 2 or 3)")

@@ -24,6 +24,8 @@ def register(sub) -> None:
     p.add_argument("--config", type=Path, help="TOML file overriding any part of the default config (see docs/configuration.md)")
     p.add_argument("--generations", type=int, help="number of generations (overrides the config; default 2000)")
     p.add_argument("--seed", type=int, help="master seed (overrides the config; default 1)")
+    p.add_argument("--optimizer", metavar="NAME", help="optimizer.name: ga (the paper's, default), cma-es or snes "
+                   "(overrides the config; their settings: docs/configuration.md)")
     p.add_argument("--out", type=Path, help="run directory (default: runs/seed-SEED)")
     p.add_argument("--resume", action="store_true", help="continue the run in --out from its last checkpoint")
     p.add_argument("--runs", type=int, default=1, help="independent runs with seeds SEED, SEED+1, ..., each in OUT/seed-S (default 1), run side by side "
@@ -41,6 +43,8 @@ def resolve_config(args) -> ExperimentConfig:
         changes["generations"] = args.generations
     if args.seed is not None:
         changes["seed"] = args.seed
+    if args.optimizer is not None:
+        changes["optimizer"] = {**config_to_dict(cfg.optimizer), "name": args.optimizer}
     if changes:
         data = config_to_dict(cfg)
         data.update(changes)
@@ -56,6 +60,8 @@ def run(args) -> int:
         raise ConfigError("--resume continues the run(s) in --out with their saved config.toml: drop --config")
     if args.resume and args.seed is not None and args.runs == 1:
         raise ConfigError("--resume continues the run in --out with its saved config.toml: drop --seed")
+    if args.resume and args.optimizer is not None:
+        raise ConfigError("--resume continues the run(s) in --out with their saved config.toml: drop --optimizer")
     if args.resume and not args.out:
         raise ConfigError("--resume needs --out RUN_DIR")
     cfg = resolve_config(args)

@@ -1,10 +1,11 @@
 """An evolutionary run: the generation loop, its records, and atomic checkpoints.
 
 Every random draw of generation g comes from a generator seeded by
-(seed, stream, g) through ``SeedSequence``: the initial population, the
-environments of each generation and the breeding step. A run's state is therefore
-just (next generation, population, records), and resuming from a checkpoint
-continues exactly where an uninterrupted run would have been.
+(seed, stream, g) through ``SeedSequence``: the optimiser's start, the
+environments of each generation, its ``tell`` (the GA's breeding) and its ``ask``.
+A run's state is therefore just (next generation, the population it evaluates, the
+optimiser's state arrays, records), and resuming from a checkpoint continues exactly
+where an uninterrupted run would have been, whichever optimiser (:mod:`roadevo.optim`).
 """
 
 from __future__ import annotations
@@ -30,12 +31,14 @@ from roadevo.config import ExperimentConfig, config_to_toml, load_config
 from roadevo.controller.ctrnn import N_GENES
 from roadevo.errors import RunDirError
 from roadevo.evolution.engine import Environment, TrialEngine, TrialSettings
-from roadevo.evolution.ga import initial_population, next_generation, rank
+from roadevo.evolution.ga import rank
+from roadevo.optim import Optimizer, get_optimizer
 from roadevo.scene.road import random_road
 from roadevo.scene.scenes import colour_scene
 from roadevo.scene.world_map import MapBuffer
 
-STREAM_INITIAL, STREAM_ENVIRONMENTS, STREAM_BREEDING = 0, 1, 2
+STREAM_INITIAL, STREAM_ENVIRONMENTS, STREAM_BREEDING, STREAM_ASK = 0, 1, 2, 3
+"""Generator streams: the optimiser's ``init``, the environments, its ``tell``, its ``ask``."""
 
 CONFIG_FILE = "config.toml"
 GENERATIONS_FILE = "generations.csv"
@@ -76,8 +79,23 @@ class RunState:
 
     next_generation: int
     population: np.ndarray
+    """The genomes generation ``next_generation`` evaluates (the optimiser's last ``ask``)."""
     records: list[dict] = field(default_factory=list)
     best_genomes: list[np.ndarray] = field(default_factory=list)
+    optimizer_state: dict[str, np.ndarray] = field(default_factory=dict)
+    """The optimiser's state after that ``ask`` (saved as ``optimizer.KEY`` in the checkpoint)."""
+
+
+OPTIMIZER_PREFIX = "optimizer."
+
+
+def initial_state(cfg: ExperimentConfig) -> RunState:
+    """Generation 0 of a run: the optimiser started and asked for its first population."""
+    opt = get_optimizer(cfg.optimizer.name)
+    params = opt.params_of(cfg)
+    state = opt.init(rng=rng_for(cfg, STREAM_INITIAL, 0), params=params, n_genes=N_GENES)
+    population, state = opt.ask(rng=rng_for(cfg, STREAM_ASK, 0), state=state, params=params)
+    return RunState(0, population, optimizer_state=state)
 
 
 def record_columns(cfg: ExperimentConfig) -> list[str]:
@@ -125,7 +143,7 @@ def _checkpoint_checksum(arrays: dict[str, np.ndarray]) -> str:
     """SHA-256 over the checkpoint's arrays (name, dtype, shape and bytes of each): catches damage
     that still reads as a valid zip and array, such as bytes overwritten in place."""
     h = hashlib.sha256()
-    for name in _CHECKPOINT_ARRAYS:
+    for name in (*_CHECKPOINT_ARRAYS, *sorted(k for k in arrays if k.startswith(OPTIMIZER_PREFIX))):
         a = np.ascontiguousarray(arrays[name])
         h.update(f"{name}:{a.dtype.str}:{a.shape};".encode())
         h.update(a.tobytes())
@@ -147,6 +165,7 @@ def save_checkpoint(out: Path, cfg: ExperimentConfig, state: RunState) -> None:
         "population": np.asarray(state.population),
         "records": np.array([[r[c] for c in record_columns(cfg)] for r in state.records], dtype=np.float64).reshape(len(state.records), -1),
         "best_genomes": np.array(state.best_genomes).reshape(-1, N_GENES),
+        **{OPTIMIZER_PREFIX + k: v for k, v in state.optimizer_state.items()},
     }
     buf = io.BytesIO()
     np.savez(buf, **arrays, checksum=np.array(_checkpoint_checksum(arrays)))
@@ -171,6 +190,7 @@ def _read_checkpoint(path: Path, cfg: ExperimentConfig, csv_rows: list[dict] | N
             if missing:
                 raise RunDirError(f"{path}: damaged checkpoint: no '{missing[0]}' array")
             arrays = {k: z[k] for k in _CHECKPOINT_ARRAYS}
+            arrays.update({k: z[k] for k in z.files if k.startswith(OPTIMIZER_PREFIX)})
             checksum = str(z["checksum"]) if "checksum" in z.files else None
     except RunDirError:
         raise
@@ -190,11 +210,12 @@ def _read_checkpoint(path: Path, cfg: ExperimentConfig, csv_rows: list[dict] | N
     n = int(g)
     if not 0 <= n <= cfg.generations:
         raise RunDirError(f"{path}: checkpoint at generation {n} does not fit the run's {cfg.generations} generations (config.toml)")
-    expected = {"population": (cfg.ga.population, N_GENES), "records": (n, len(cols)), "best_genomes": (n, N_GENES)}
+    population, population_key = _population_size(cfg)
+    expected = {"population": (population, N_GENES), "records": (n, len(cols)), "best_genomes": (n, N_GENES)}
     for name, shape in expected.items():
         if arrays[name].shape != shape:
             raise RunDirError(f"{path}: checkpoint '{name}' has shape {arrays[name].shape}, expected {shape} "
-                              f"(generation {n}, ga.population {cfg.ga.population} in config.toml)")
+                              f"(generation {n}, {population_key} {population} in config.toml)")
     for name in ("population", "best_genomes"):
         a = arrays[name]
         bad = ~np.isfinite(a) | (a < 0) | (a > 1)
@@ -222,7 +243,16 @@ def _read_checkpoint(path: Path, cfg: ExperimentConfig, csv_rows: list[dict] | N
         for c in ("generation", "best_index", "nonfinite_trials"):
             rec[c] = int(rec[c])
         records.append(rec)
-    return RunState(n, arrays["population"].copy(), records, list(arrays["best_genomes"]))
+    optimizer_state = {k[len(OPTIMIZER_PREFIX):]: v.copy() for k, v in arrays.items() if k.startswith(OPTIMIZER_PREFIX)}
+    return RunState(n, arrays["population"].copy(), records, list(arrays["best_genomes"]), optimizer_state)
+
+
+def _population_size(cfg: ExperimentConfig) -> tuple[int, str]:
+    """Genomes per generation of the run's optimiser, and the config key that sets it."""
+    name = cfg.optimizer.name
+    key = "ga.population" if name == "ga" else f"optimizer.{name.replace('-', '_')}.population"
+    opt = get_optimizer(name)
+    return opt.population_size(opt.params_of(cfg)), key
 
 
 def load_checkpoint(out: Path, cfg: ExperimentConfig) -> RunState:
@@ -283,7 +313,7 @@ def prepare_run_dir(out: Path, cfg: ExperimentConfig | None, resume: bool, gener
             if done:
                 raise RunDirError(f"{out / CHECKPOINT_FILE}: missing, but {GENERATIONS_FILE} records {done} generations: "
                                   f"the run cannot be resumed exactly (move {out} away to start it again)")
-            return saved, RunState(0, initial_population(rng_for(saved, STREAM_INITIAL, 0), saved.ga, N_GENES))
+            return saved, initial_state(saved)
         return saved, load_checkpoint(out, saved)
     if cfg is None:
         raise ValueError("a new run needs a config")
@@ -293,15 +323,20 @@ def prepare_run_dir(out: Path, cfg: ExperimentConfig | None, resume: bool, gener
         raise RunDirError(f"{out}: already holds a run; use --resume to continue it or choose another --out")
     out.mkdir(parents=True, exist_ok=True)
     _atomic_write_bytes(cfg_path, config_to_toml(cfg).encode())
-    return cfg, RunState(0, initial_population(rng_for(cfg, STREAM_INITIAL, 0), cfg.ga, N_GENES))
+    return cfg, initial_state(cfg)
 
 
 def evolve(cfg: ExperimentConfig | None, out: str | Path, resume: bool = False, generations: int | None = None,
            on_generation: Callable[[dict, int], None] | None = None) -> RunState:
     """Run the evolution of ``cfg`` in directory ``out``, or continue the one there (``resume``;
-    ``cfg`` may then be None). ``on_generation(record, total)`` is called after each generation."""
+    ``cfg`` may then be None). ``on_generation(record, total)`` is called after each generation.
+    The optimiser is ``cfg.optimizer.name`` (:mod:`roadevo.optim`)."""
     out = Path(out)
+    if cfg is not None:
+        get_optimizer(cfg.optimizer.name)  # a missing optional library fails before the run directory exists
     cfg, state = prepare_run_dir(out, cfg, resume, generations)
+    opt = get_optimizer(cfg.optimizer.name)
+    params = opt.params_of(cfg)
     if cfg.run.threads:
         numba.set_num_threads(min(cfg.run.threads, numba.config.NUMBA_NUM_THREADS))
     last_save = time.monotonic()
@@ -328,7 +363,7 @@ def evolve(cfg: ExperimentConfig | None, out: str | Path, resume: bool = False, 
             rec[f"best_scene{s}_fitness"] = float(np.mean([f for f, env in zip(per_env, envs) if env.scene.name == f"scene{s}"]))
         rec["nonfinite_trials"] = int(results.nonfinite.sum())
         state.best_genomes.append(state.population[best].copy())
-        state.population = next_generation(rng_for(cfg, STREAM_BREEDING, g), state.population, fitness, cfg.ga)
+        state.population, state.optimizer_state = _tell_ask(opt, params, cfg, g, state, fitness)
         state.next_generation = g + 1
         rec["seconds"] = time.perf_counter() - t0
         state.records.append(rec)
@@ -339,6 +374,13 @@ def evolve(cfg: ExperimentConfig | None, out: str | Path, resume: bool = False, 
         if on_generation:
             on_generation(rec, cfg.generations)
     return state
+
+
+def _tell_ask(opt: Optimizer, params, cfg: ExperimentConfig, g: int, state: RunState, fitness: np.ndarray):
+    """Tell the optimiser generation ``g``'s fitness, ask it for generation g + 1's genomes."""
+    told = opt.tell(rng=rng_for(cfg, STREAM_BREEDING, g), state=state.optimizer_state, population=state.population,
+                    fitness=fitness, params=params)
+    return opt.ask(rng=rng_for(cfg, STREAM_ASK, g + 1), state=told, params=params)
 
 
 def read_generations(run_dir: str | Path) -> list[dict]:
