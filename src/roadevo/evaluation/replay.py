@@ -35,7 +35,14 @@ def replay(genome: np.ndarray, scene: Scene, road: Road, heading_deg: float = 0.
            noise_seed: int = 0, settings: TrialSettings = TrialSettings(), camera: Camera = Camera()):
     """Run one trial with a trace. Returns (summary dict, trace array (steps_taken, len(TRACE_COLUMNS)))."""
     env = Environment(scene, road, road.headings[0] + math.radians(heading_deg), noise_seed)
-    engine = TrialEngine([env], dc_replace(settings, max_steps=steps), camera)
+    return replay_environment(genome, env, dc_replace(settings, max_steps=steps), camera)
+
+
+def replay_environment(genome: np.ndarray, environment: Environment, settings: TrialSettings = TrialSettings(),
+                       camera: Camera = Camera()):
+    """:func:`replay` of a given environment (e.g. one of a generation's) for ``settings.max_steps`` steps."""
+    road = environment.road
+    engine = TrialEngine([environment], settings, camera)
     res = engine.run(np.asarray(genome)[None, :], trace=True)
     n = int(res.steps[0, 0])
     trace = res.trace[0, 0, :n]
