@@ -1,0 +1,39 @@
+"""The public API: docs/api.md's examples run as written; ``import roadevo`` stays light."""
+
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+DOC = Path(__file__).resolve().parents[1] / "docs" / "api.md"
+
+
+def test_api_doc_examples_run(tmp_path, monkeypatch):
+    pytest.importorskip("cmaes")
+    blocks = re.findall(r"```python\n(.*?)```", DOC.read_text(), flags=re.S)
+    assert len(blocks) >= 5
+    monkeypatch.chdir(tmp_path)  # the examples write a run directory under runs/
+    namespace = {}
+    for i, block in enumerate(blocks):
+        exec(compile(block, f"{DOC.name} block {i + 1}", "exec"), namespace)
+
+
+def test_import_roadevo_loads_neither_numba_nor_numpy():
+    code = "import sys, roadevo; print('numba' in sys.modules, 'numpy' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.split() == ["False", "False"]
+
+
+def test_every_public_name_resolves_and_is_documented():
+    import roadevo
+
+    text = DOC.read_text()
+    for name in roadevo.__all__:
+        assert getattr(roadevo, name) is not None
+        if name != "__version__":
+            assert f"`{name}" in text or f" {name}" in text, f"{name} is not in docs/api.md"
+    assert set(roadevo.__all__) <= set(dir(roadevo))
+    with pytest.raises(AttributeError, match="no attribute 'nope'"):
+        roadevo.nope
