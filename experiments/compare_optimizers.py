@@ -1,0 +1,175 @@
+"""The paper's GA against CMA-ES and SNES on the same number of trial evaluations.
+
+    python experiments/compare_optimizers.py --out runs/compare
+
+runs, for each optimiser, ``--seeds`` independent runs (default 5, seeds 1..5; two at a time,
+as ``roadevo evolve --runs``) of the base config (the paper's, or ``--config``) with as many
+generations as ``--evaluations`` trial evaluations allow (default 2000 × 60 × 6 = 720 000,
+the paper's budget: 2000 generations for a population of 60). Then Test I (225 trials) of
+each run's ``--top`` fittest generations, and a table in OUT/comparison.md (and
+comparison.json) with, per optimiser:
+
+- escaped: runs whose best Test I agent succeeds in more trials than the blind driver (a
+  network that ignores its eyes and drives straight at full speed, the optimum nine of our
+  ten GA runs stopped at: docs/results.md) evaluated on the same trials — 3 of 225;
+- solved: runs whose best Test I agent succeeds in ≥ 50 % of the trials of each of the three
+  colour scenes;
+- best Test I: the best agent's success % (the best run's, and the median over runs);
+- wall time: a run's summed generation seconds (evaluation + ask/tell; each run on one core).
+
+The "best Test I agent" of a run is its agent with the highest Test I success (ties: the
+fitter generation). Restartable: killed, it resumes every run where its checkpoint left it
+and skips the Test I results already written (OUT/NAME/seed-S/test1-outcomes.npz).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+SOLVED_PCT = 50.0
+"""A scene is solved when the best agent succeeds in at least this % of its Test I trials."""
+
+
+def blind_driver_genome() -> np.ndarray:
+    """Ignores its eyes (input and recurrent weights 0), every hidden neuron at σ(4), the
+    hidden→output weights driving both wheels forward at almost full speed."""
+    from roadevo.controller import ctrnn
+
+    g = np.full(ctrnn.N_GENES, 0.5)
+    g[ctrnn.BIAS_HIDDEN] = 1.0
+    w_out = np.full((ctrnn.N_HIDDEN, ctrnn.N_OUTPUTS), 0.5)
+    w_out[:, [1, 3]], w_out[:, [0, 2]] = 1.0, 0.0
+    g[ctrnn.W_OUT] = w_out.ravel()
+    return g
+
+
+def budgeted_config(base, name: str, evaluations: int):
+    """``base`` with optimiser ``name`` and the generations that spend ``evaluations`` trials."""
+    import roadevo
+
+    cfg = roadevo.resolve_config(base, optimizer={"name": name})
+    opt = roadevo.get_optimizer(name)
+    per_generation = opt.population_size(opt.params_of(cfg)) * cfg.environments.roads_per_generation * len(cfg.environments.scenes)
+    generations = evaluations // per_generation
+    if generations < 1:
+        raise SystemExit(f"--evaluations {evaluations} is less than one generation of {name} ({per_generation} trials)")
+    return roadevo.resolve_config(cfg, generations=generations), generations * per_generation
+
+
+def evolve_runs(cfg, out: Path, seeds: int, quiet: bool, workers: int) -> None:
+    from roadevo.evaluation.multirun import evolve_many
+
+    started = any((out / f"seed-{cfg.seed + i}" / "config.toml").exists() for i in range(seeds))
+    evolve_many(cfg, out, seeds, resume=started, quiet=quiet, workers=workers)
+
+
+def test1_of_run(run: Path, top: int, trials: list, blind_successes: int) -> dict:
+    """The run's best Test I agent: its success overall and per scene, and the two verdicts."""
+    from roadevo.evaluation.postevaluation import evaluate_agents, select_test1_agents
+
+    agents = select_test1_agents(run, top)
+    cache = run / "test1-outcomes.npz"
+    if cache.exists():
+        with np.load(cache) as z:
+            success, generations = z["success"], z["generations"]
+    if not cache.exists() or success.shape != (len(agents), len(trials)) or list(generations) != [a.generation for a in agents]:
+        success = evaluate_agents(agents, trials).success
+        generations = np.array([a.generation for a in agents])
+        np.savez(cache, success=success, generations=generations)
+    best = int(np.argmax(success.sum(axis=1)))  # first of the most successful: the fitter generation
+    scenes = sorted({t.scene for t in trials})
+    per_scene = {s: 100.0 * float(success[best, [t.scene == s for t in trials]].mean()) for s in scenes}
+    return {
+        "best_agent": agents[best].label,
+        "best_test1_pct": 100.0 * float(success[best].mean()),
+        "scene_pct": per_scene,
+        "escaped": int(success[best].sum()) > blind_successes,
+        "solved": all(p >= SOLVED_PCT for p in per_scene.values()) and len(scenes) == 3,
+    }
+
+
+def summarise(name: str, runs: list[dict], evaluations: int) -> dict:
+    best = [r["best_test1_pct"] for r in runs]
+    return {
+        "optimizer": name, "runs": len(runs), "trial_evaluations_per_run": evaluations,
+        "escaped": sum(r["escaped"] for r in runs), "solved_all_three_scenes": sum(r["solved"] for r in runs),
+        "best_test1_pct_max": max(best), "best_test1_pct_median": statistics.median(best),
+        "wall_hours_per_run_median": statistics.median(r["wall_seconds"] for r in runs) / 3600,
+    }
+
+
+def markdown(summaries: list[dict], runs: dict[str, list[dict]]) -> str:
+    lines = ["| optimiser | runs | trial evaluations / run | escaped the blind driver | solved all three scenes | "
+             "best Test I % (best run; median) | wall time / run (median, h) |", "|---|---:|---:|---:|---:|---:|---:|"]
+    for s in summaries:
+        lines.append(f"| {s['optimizer']} | {s['runs']} | {s['trial_evaluations_per_run']} | {s['escaped']} | "
+                     f"{s['solved_all_three_scenes']} | {s['best_test1_pct_max']:.2f}; {s['best_test1_pct_median']:.2f} | "
+                     f"{s['wall_hours_per_run_median']:.3f} |")
+    lines += ["", "| optimiser | seed | generations | best fitness | best Test I agent | Test I % | scene 1 / 2 / 3 % | escaped | solved |",
+              "|---|---:|---:|---:|---|---:|---|---|---|"]
+    for name, rs in runs.items():
+        for r in rs:
+            scenes = " / ".join(f"{p:.1f}" for p in r["scene_pct"].values())
+            lines.append(f"| {name} | {r['seed']} | {r['generations']} | {r['best_fitness']:.1f} | {r['best_agent']} | "
+                         f"{r['best_test1_pct']:.2f} | {scenes} | {'yes' if r['escaped'] else 'no'} | {'yes' if r['solved'] else 'no'} |")
+    return "\n".join(lines) + "\n"
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--out", type=Path, required=True, help="directory of the runs and the report (OUT/NAME/seed-S)")
+    ap.add_argument("--config", type=Path, help="base config (default: the paper's experiment)")
+    ap.add_argument("--optimizers", nargs="+", default=["ga", "cma-es", "snes"])
+    ap.add_argument("--seeds", type=int, default=5, help="runs per optimiser (default 5)")
+    ap.add_argument("--first-seed", type=int, default=1)
+    ap.add_argument("--evaluations", type=int, default=2000 * 60 * 6, help="trial evaluations per run (default 720000)")
+    ap.add_argument("--top", type=int, default=10, help="fittest generations of each run that Test I evaluates (default 10)")
+    ap.add_argument("--test1-trials", type=int, help="only the last N Test I trials (smoke tests: the last 15 are the "
+                    "straight road in the three scenes; default all 225)")
+    ap.add_argument("--workers", type=int, default=2, help="runs evolved side by side (default 2, one core each)")
+    ap.add_argument("--quiet", action="store_true")
+    args = ap.parse_args(argv)
+    if args.seeds < 1:
+        raise SystemExit("--seeds must be >= 1")
+
+    import roadevo
+
+    base = roadevo.resolve_config(args.config, seed=args.first_seed)
+    trials = roadevo.test1_suite()[-args.test1_trials if args.test1_trials else 0:]
+    # the optimiser changes nothing of a trial: one blind reference serves every run
+    blind = int(roadevo.evaluate_test1(blind_driver_genome()[None], config=base, trials=trials).success.sum())
+    runs: dict[str, list[dict]] = {}
+    summaries = []
+    for name in args.optimizers:
+        cfg, evaluations = budgeted_config(base, name, args.evaluations)
+        out = args.out / name
+        t0 = time.perf_counter()
+        evolve_runs(cfg, out, args.seeds, args.quiet, args.workers)
+        if not args.quiet:
+            print(f"{name}: evolution {time.perf_counter() - t0:.0f} s; Test I of {args.seeds} runs ...", flush=True)
+        runs[name] = []
+        for i in range(args.seeds):
+            run = out / f"seed-{cfg.seed + i}"
+            rows = roadevo.read_generations(run)
+            best = max(rows, key=lambda r: r["best_fitness"])
+            runs[name].append({"seed": cfg.seed + i, "generations": len(rows), "best_fitness": best["best_fitness"],
+                               "wall_seconds": sum(r["seconds"] for r in rows), "blind_successes": blind,
+                               **test1_of_run(run, args.top, trials, blind)})
+        summaries.append(summarise(name, runs[name], evaluations))
+    report = markdown(summaries, runs)
+    (args.out / "comparison.md").write_text(report)
+    (args.out / "comparison.json").write_text(json.dumps({"summaries": summaries, "runs": runs,
+                                                           "test1_trials": len(trials), "top": args.top}, indent=1) + "\n")
+    print(report, end="")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,58 @@
+"""experiments/compare_optimizers.py on a tiny budget: every optimiser's runs, Test I, the report."""
+
+import importlib.util
+import json
+from pathlib import Path
+
+import pytest
+import tomli_w
+
+SCRIPT = Path(__file__).resolve().parents[1] / "experiments" / "compare_optimizers.py"
+
+
+def load_script():
+    spec = importlib.util.spec_from_file_location("compare_optimizers", SCRIPT)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_tiny_comparison_writes_the_report_and_resumes(tmp_path, capsys):
+    pytest.importorskip("cmaes")
+    script = load_script()
+    cfg = tmp_path / "tiny.toml"
+    cfg.write_text(tomli_w.dumps({
+        "ga": {"population": 6, "elites": 1, "parents": 3},
+        "optimizer": {"cma_es": {"population": 6}, "snes": {"population": 4}},
+        "environments": {"roads_per_generation": 1, "scenes": [1, 3], "tiles": 8},
+        "trial": {"max_steps": 20}, "run": {"checkpoint_seconds": 0.0},
+    }))
+    argv = ["--out", str(tmp_path / "cmp"), "--config", str(cfg), "--seeds", "2", "--evaluations", "24",
+            "--top", "1", "--test1-trials", "15", "--workers", "1", "--quiet"]
+    assert script.main(argv) == 0
+    report = json.loads((tmp_path / "cmp" / "comparison.json").read_text())
+    by_name = {s["optimizer"]: s for s in report["summaries"]}
+    assert set(by_name) == {"ga", "cma-es", "snes"}
+    # the same budget: GA and CMA-ES 6 genomes x 2 trials x 2 generations, SNES 4 x 2 x 3
+    assert {s["trial_evaluations_per_run"] for s in by_name.values()} == {24}
+    assert [r["generations"] for r in report["runs"]["snes"]] == [3, 3]
+    for s in by_name.values():
+        assert s["runs"] == 2 and 0 <= s["escaped"] <= 2 and 0 <= s["solved_all_three_scenes"] <= s["escaped"]
+    for r in report["runs"]["ga"]:
+        assert set(r["scene_pct"]) == {"1", "2", "3"} and r["blind_successes"] >= 1  # straight road, heading 0
+    assert "| cma-es | 2 | 24 |" in (tmp_path / "cmp" / "comparison.md").read_text()
+    first = (tmp_path / "cmp" / "comparison.md").read_text()
+    assert script.main(argv) == 0  # everything done: reruns nothing, reports the same
+    assert (tmp_path / "cmp" / "comparison.md").read_text() == first
+
+
+def test_budget_gives_each_optimizer_its_generations():
+    import roadevo
+
+    script = load_script()
+    base = roadevo.resolve_config()
+    for name in ("ga", "cma-es", "snes"):
+        cfg, evaluations = script.budgeted_config(base, name, 2000 * 60 * 6)
+        assert cfg.generations == 2000 and evaluations == 720000
+    with pytest.raises(SystemExit, match="less than one generation"):
+        script.budgeted_config(base, "ga", 100)
