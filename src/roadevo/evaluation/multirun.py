@@ -122,6 +122,7 @@ _progress_queue = None
 def _init_worker(progress_queue, threads: int) -> None:
     global _progress_queue
     os.environ["NUMBA_NUM_THREADS"] = str(threads)  # before any roadevo module imports numba in this process
+    os.environ["OPENBLAS_NUM_THREADS"] = os.environ["OMP_NUM_THREADS"] = str(threads)  # and NumPy's BLAS (CMA-ES)
     _progress_queue = progress_queue
 
 

@@ -10,6 +10,8 @@ The library minimises: we tell it −fitness (higher fitness is better), and +in
 non-finite fitness so that it ranks last. Bounds [0, 1]: each sample is drawn once and
 clipped into the box (the library's own repair; its default of resampling up to 100 times
 until all 243 genes fall inside would almost always fail and cost 100 samples per genome).
+``ask`` samples the population in one matrix product from the library's eigendecomposition
+(see there); ``tell`` is the library's.
 
 The state is the library's object with everything but its generator, pickled into a byte
 array (plus the library version: a checkpoint from another version is refused, since the
@@ -77,8 +79,12 @@ def init(*, rng: np.random.Generator, params: CMAESParams, n_genes: int) -> dict
 
 
 def ask(*, rng: np.random.Generator, state: dict, params: CMAESParams) -> tuple[np.ndarray, dict]:
+    """The library's sampling, x = clip(m + σ B D z), done for the whole population at once:
+    its ``ask()`` forms B·diag(D) again for every genome, 60 matrix products of 243 × 243."""
     es = _thaw(state, rng)
-    population = np.array([es.ask() for _ in range(params.population)])
+    B, D = es._eigen_decomposition()
+    z = es._rng.randn(params.population, es.dim)  # the draws of ``population`` calls of its ask()
+    population = np.clip(es.mean + es._sigma * (z @ (B * D).T), 0.0, 1.0)
     return population, _freeze(es)
 
 
