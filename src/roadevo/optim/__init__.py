@@ -7,7 +7,7 @@ with keywords (evosax style):
 - ``ask(rng=, state=, params=) -> (population, state)``: the genomes (n, genes), in [0, 1],
   that the next generation evaluates;
 - ``tell(rng=, state=, population=, fitness=, params=) -> state``: learn from their
-  fitness (one value per genome; higher is better, as everywhere in roadevo).
+  fitness (one value per genome, as :mod:`roadevo.api` defines it).
 
 ``state`` is a dict of NumPy arrays and nothing else: it is all an optimiser knows between
 calls, so a run checkpoints it as it is and resumes to the bit. Randomness is always an
