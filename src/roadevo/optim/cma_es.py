@@ -6,7 +6,7 @@ one generator object that we can hand in, so every generation's randomness is an
 here as everywhere else in roadevo. ``pycma`` samples from NumPy's global generator unless
 given a ``randn`` callable in its options, which its checkpoints (pickles) then have to carry.
 
-The library minimises: we tell it −fitness (higher fitness is better), and +inf for a
+The library minimises: we tell it −fitness (roadevo maximises: :mod:`roadevo.api`), and +inf for a
 non-finite fitness so that it ranks last. Bounds [0, 1]: each sample is drawn once and
 clipped into the box (the library's own repair; its default of resampling up to 100 times
 until all 243 genes fall inside would almost always fail and cost 100 samples per genome).
