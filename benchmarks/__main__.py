@@ -98,6 +98,9 @@ def run_suite(quick: bool, opengl: bool, postevaluation: bool, gym: bool = True)
     from benchmarks.video_speed import measure_video
 
     out.update(measure_video(200, repeats=1 if quick else 2))
+    from benchmarks.optimizer_overhead import measure_optimizers
+
+    out.update(measure_optimizers(generations=1 if quick else 3, repeats=5 if quick else 20))
     out["suite_seconds"] = time.time() - t0
     return out
 
@@ -128,11 +131,12 @@ def table(res: dict) -> str:
         lines.append(f"{label:52s} {v:14.6g} {op + ' ' + str(target):>12s}  {'yes' if ok else 'NO'}")
     if res.get("carracing_error"):
         lines.append(f"CarRacing-v3 baseline missing: {res['carracing_error']}")
+    optimizer_keys = tuple(f"optimizer_{n}_{m}" for n in ("ga", "cma_es", "snes") for m in ("ask_tell_ms", "overhead_pct"))
     for key in ("opengl_frames_per_s", "engine_robot_steps_per_s_1_thread", "engine_robot_steps_per_s_as_run_random_population",
                 "generation_seconds_median_random_population", "projected_2000_generations_minutes", "sensor_frames_per_s_fast",
                 "sensor_frames_per_s_precise", "fidelity_standard_all_scenes_mean_abs", "fidelity_standard_all_scenes_max_abs",
                 "fidelity_precise_all_scenes_mean_abs", "fidelity_precise_all_scenes_max_abs", "test1_seconds_one_agent", "test2_seconds_one_agent", "video_seconds",
-                "single_env_steps_per_s", "carracing_steps_per_s") + tuple(f"vector_env_steps_per_s_{n}" for n in VECTOR_SIZES):
+                "single_env_steps_per_s", "carracing_steps_per_s") + tuple(f"vector_env_steps_per_s_{n}" for n in VECTOR_SIZES) + optimizer_keys:
         if res.get(key) is not None:
             lines.append(f"{key:52s} {res[key]:14.6g}")
     return "\n".join(lines)

@@ -2,17 +2,23 @@
 
     python benchmarks/optimizer_overhead.py [--generations 3] [--repeats 20] [--out FILE.json]
 
+(``python -m benchmarks`` includes it, as the ``optimizer_*`` keys.)
+
 For each optimiser on the paper's config (60 genomes × 6 trials of 180 steps, 243 genes):
 the median wall time of one ask + tell (``repeats`` rounds told random fitness, after one
 warm-up), and the median time of evaluating the genomes it asks for (``generations``
 generations of the real loop: draw the environments, build their maps, run the trials).
 Numba's threads: all cores unless NUMBA_NUM_THREADS says otherwise (the JSON records it).
+CMA-ES's eigendecomposition and products run in NumPy's BLAS, whose threads fight Numba's
+and other processes' for the cores: compare with OPENBLAS_NUM_THREADS=1 (as multi-run
+workers set it) on a busy machine.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
 import sys
 import time
@@ -51,6 +57,26 @@ def measure(name: str, generations: int, repeats: int) -> dict:
             "overhead_pct_of_evaluation": 100 * ask_tell / evaluate}
 
 
+def measure_optimizers(generations: int, repeats: int) -> dict:
+    """The suite's keys: ``optimizer_NAME_ask_tell_ms``, ``_evaluation_s``, ``_overhead_pct``;
+    an optimiser whose optional library is missing gets ``optimizer_NAME_error`` instead."""
+    from roadevo.errors import OptionalDependencyError
+    from roadevo.optim import OPTIMIZER_NAMES
+
+    out = {}
+    for name in OPTIMIZER_NAMES:
+        key = "optimizer_" + name.replace("-", "_")
+        try:
+            r = measure(name, generations, repeats)
+        except OptionalDependencyError as e:
+            out[key + "_error"] = str(e)
+            continue
+        out[key + "_ask_tell_ms"] = r["ask_tell_ms"]
+        out[key + "_evaluation_s"] = r["evaluation_s"]
+        out[key + "_overhead_pct"] = r["overhead_pct_of_evaluation"]
+    return out
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--generations", type=int, default=3, help="evaluated generations per optimiser (default 3)")
@@ -61,7 +87,8 @@ def main(argv=None) -> int:
     import numba
 
     rows = [measure(name, args.generations, args.repeats) for name in args.optimizers]
-    result = {"numba_threads": numba.config.NUMBA_NUM_THREADS, "optimizers": rows}
+    result = {"numba_threads": numba.config.NUMBA_NUM_THREADS, "openblas_threads": os.environ.get("OPENBLAS_NUM_THREADS"),
+              "load_average_1min": os.getloadavg()[0], "optimizers": rows}
     for r in rows:
         print(f"{r['optimizer']:7s} ask+tell {r['ask_tell_ms']:8.2f} ms   evaluation {r['evaluation_s']:6.2f} s   "
               f"overhead {r['overhead_pct_of_evaluation']:6.2f} %")

@@ -18,7 +18,8 @@ def register(sub) -> None:
             "2000 generations, 6 new environments per generation (2 roads x 3 colour scenes). "
             "The run directory receives config.toml, generations.csv, best_genomes.npy and a checkpoint "
             "written atomically every run.checkpoint_seconds (the one before kept as checkpoint.prev.npz, to fall back to "
-            "if the latest is damaged); --resume validates it and continues a killed run exactly."
+            "if the latest is damaged); --resume validates it and continues a killed run exactly. "
+            "--optimizer cma-es or snes evolves with another optimiser instead of the paper's GA."
         ),
     )
     p.add_argument("--config", type=Path, help="TOML file overriding any part of the default config (see docs/configuration.md)")
