@@ -37,3 +37,16 @@ def test_every_public_name_resolves_and_is_documented():
     assert set(roadevo.__all__) <= set(dir(roadevo))
     with pytest.raises(AttributeError, match="no attribute 'nope'"):
         roadevo.nope
+
+
+def test_evaluate_refuses_genes_outside_the_unit_interval():
+    import numpy as np
+
+    import roadevo
+    from roadevo.errors import GenomeError
+
+    cfg = roadevo.resolve_config(environments={"roads_per_generation": 1, "scenes": [1], "tiles": 6}, trial={"max_steps": 5})
+    genomes = np.full((2, roadevo.N_GENES), 0.5)
+    genomes[1, 7] = 1.5
+    with pytest.raises(GenomeError, match="genome 1, gene 7 = 1.5"):
+        roadevo.evaluate(genomes, roadevo.draw_environments(cfg, 0), config=cfg)

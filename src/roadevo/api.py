@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from roadevo.config import ExperimentConfig, config_from_dict, config_to_dict, load_config
+from roadevo.errors import GenomeError
 from roadevo.evaluation.postevaluation import (TEST2_ROADS, TEST2_SENSOR_PRESET, Outcomes, evaluate_genomes,
                                                postevaluation_settings, test1_suite, test2_suite)
 from roadevo.evaluation.replay import replay_environment
@@ -65,6 +66,12 @@ def evaluate(genomes: np.ndarray, environments: list[Environment], *, config: Ex
     of an earlier call stay valid; its engine does not).
     """
     cfg = config or ExperimentConfig()
+    genomes = np.atleast_2d(np.asarray(genomes, dtype=np.float64))
+    bad = ~(np.isfinite(genomes) & (genomes >= 0.0) & (genomes <= 1.0))
+    if bad.any():
+        i, j = map(int, np.argwhere(bad)[0])
+        raise GenomeError(f"genome {i}, gene {j} = {float(genomes[i, j])!r}: genes must be finite and lie in [0, 1] "
+                          "(an optimiser of unbounded vectors needs its bounds, or a clip, before evaluate)")
     return TrialEngine(environments, trial_settings(cfg), cfg.camera, map_buffer).run(genomes, trace=trace)
 
 

@@ -3,6 +3,7 @@ function of its generators, improves a simple objective, and resumes from its sa
 
 import io
 import sys
+from importlib.util import find_spec
 from pathlib import Path
 
 import numpy as np
@@ -11,9 +12,13 @@ import pytest
 from roadevo.config import ExperimentConfig, config_from_dict, load_config
 from roadevo.errors import ConfigError, OptionalDependencyError
 from roadevo.evolution.ga import GAParams, initial_population, next_generation
-from roadevo.optim import OPTIMIZER_NAMES, get_optimizer
+from roadevo.optim import OPTIMIZER_NAMES as ALL_NAMES
+from roadevo.optim import get_optimizer
 
-pytest.importorskip("cmaes")
+# CI installs cmaes (the test extra); without it the CMA-ES cases are skipped, not failed
+OPTIMIZER_NAMES = [pytest.param(n, marks=pytest.mark.skipif(n == "cma-es" and find_spec("cmaes") is None, reason="needs cmaes"))
+                   for n in ALL_NAMES]
+AVAILABLE = [n for n in ALL_NAMES if n != "cma-es" or find_spec("cmaes") is not None]
 
 GENES = 20
 
@@ -90,7 +95,7 @@ def test_state_saved_and_loaded_continues_to_the_bit(name):
 
 
 def test_non_finite_fitness_ranks_last():
-    for name in OPTIMIZER_NAMES:
+    for name in AVAILABLE:
         def objective(x):
             f = sphere(x)
             f[::3] = np.nan

@@ -17,6 +17,10 @@ call a generator seeded by (seed, stream, generation) (see :mod:`roadevo.evoluti
 an :class:`~roadevo.config.ExperimentConfig` (``[ga]`` for the GA, ``[optimizer.NAME]``
 for the others).
 
+Adding one: a module with its settings dataclass (a docstring per field), ``init``, ``ask``,
+``tell`` and ``OPTIMIZER``; its name in :data:`OPTIMIZER_MODULES` (the config's choices come
+from there) and its settings as a field of :class:`OptimizerConfig`.
+
 Optimisers that need an optional library name it in ``requires``; :func:`get_optimizer`
 imports it and fails with the install command when it is missing. Config files can name
 an optimiser whose library is not installed: only running it needs the library.
