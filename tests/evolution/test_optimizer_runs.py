@@ -7,6 +7,7 @@ import signal
 import subprocess
 import sys
 import time
+from importlib.util import find_spec
 
 import numpy as np
 import pytest
@@ -16,9 +17,7 @@ from roadevo.cli.main import main
 from roadevo.config import config_from_dict, load_config
 from roadevo.evolution.run import evolve
 
-pytest.importorskip("cmaes")
-
-OTHERS = ["cma-es", "snes"]
+OTHERS = [pytest.param("cma-es", marks=pytest.mark.skipif(find_spec("cmaes") is None, reason="needs cmaes")), "snes"]
 
 
 def small(name: str, generations: int = 6) -> dict:
