@@ -9,9 +9,9 @@ the paper's budget: 2000 generations for a population of 60). Then Test I (225 t
 each run's ``--top`` fittest generations, and a table in OUT/comparison.md (and
 comparison.json) with, per optimiser:
 
-- escaped: runs whose best Test I agent succeeds in more trials than the blind driver (a
-  network that ignores its eyes and drives straight at full speed, the optimum nine of our
-  ten GA runs stopped at: docs/results.md) evaluated on the same trials — 3 of 225;
+- escaped: runs that escaped the blind driver (the straight full-speed optimum nine of our
+  ten GA runs stopped at: docs/results.md), and followers: runs whose best individuals follow
+  the road — both by the rules of ``roadevo.evaluation.outcomes``, from generations.csv;
 - solved: runs whose best Test I agent succeeds in ≥ 50 % of the trials of each of the three
   colour scenes;
 - best Test I: the best agent's success % (the best run's, and the median over runs);
@@ -37,19 +37,6 @@ SOLVED_PCT = 50.0
 """A scene is solved when the best agent succeeds in at least this % of its Test I trials."""
 
 
-def blind_driver_genome() -> np.ndarray:
-    """Ignores its eyes (input and recurrent weights 0), every hidden neuron at σ(4), the
-    hidden→output weights driving both wheels forward at almost full speed."""
-    from roadevo.controller import ctrnn
-
-    g = np.full(ctrnn.N_GENES, 0.5)
-    g[ctrnn.BIAS_HIDDEN] = 1.0
-    w_out = np.full((ctrnn.N_HIDDEN, ctrnn.N_OUTPUTS), 0.5)
-    w_out[:, [1, 3]], w_out[:, [0, 2]] = 1.0, 0.0
-    g[ctrnn.W_OUT] = w_out.ravel()
-    return g
-
-
 def budgeted_config(base, name: str, evaluations: int):
     """``base`` with optimiser ``name`` and the generations that spend ``evaluations`` trials."""
     import roadevo
@@ -70,8 +57,8 @@ def evolve_runs(cfg, out: Path, seeds: int, quiet: bool, workers: int) -> None:
     evolve_many(cfg, out, seeds, resume=started, quiet=quiet, workers=workers)
 
 
-def test1_of_run(run: Path, top: int, trials: list, blind_successes: int) -> dict:
-    """The run's best Test I agent: its success overall and per scene, and the two verdicts."""
+def test1_of_run(run: Path, top: int, trials: list) -> dict:
+    """The run's best Test I agent: its success overall and per scene, and whether it solves all three."""
     from roadevo.evaluation.postevaluation import evaluate_agents, select_test1_agents
 
     agents = select_test1_agents(run, top)
@@ -90,7 +77,6 @@ def test1_of_run(run: Path, top: int, trials: list, blind_successes: int) -> dic
         "best_agent": agents[best].label,
         "best_test1_pct": 100.0 * float(success[best].mean()),
         "scene_pct": per_scene,
-        "escaped": int(success[best].sum()) > blind_successes,
         "solved": all(p >= SOLVED_PCT for p in per_scene.values()) and len(scenes) == 3,
     }
 
@@ -99,26 +85,28 @@ def summarise(name: str, runs: list[dict], evaluations: int) -> dict:
     best = [r["best_test1_pct"] for r in runs]
     return {
         "optimizer": name, "runs": len(runs), "trial_evaluations_per_run": evaluations,
-        "escaped": sum(r["escaped"] for r in runs), "solved_all_three_scenes": sum(r["solved"] for r in runs),
+        "escaped": sum(r["escaped"] for r in runs), "followers": sum(r["follower"] for r in runs),
+        "solved_all_three_scenes": sum(r["solved"] for r in runs),
         "best_test1_pct_max": max(best), "best_test1_pct_median": statistics.median(best),
         "wall_hours_per_run_median": statistics.median(r["wall_seconds"] for r in runs) / 3600,
     }
 
 
 def markdown(summaries: list[dict], runs: dict[str, list[dict]]) -> str:
-    lines = ["| optimiser | runs | trial evaluations / run | escaped the blind driver | solved all three scenes | "
-             "best Test I % (best run; median) | wall time / run (median, h) |", "|---|---:|---:|---:|---:|---:|---:|"]
+    lines = ["| optimiser | runs | trial evaluations / run | escaped the blind driver | road followers | solved all three scenes | "
+             "best Test I % (best run; median) | wall time / run (median, h) |", "|---|---:|---:|---:|---:|---:|---:|---:|"]
     for s in summaries:
-        lines.append(f"| {s['optimizer']} | {s['runs']} | {s['trial_evaluations_per_run']} | {s['escaped']} | "
+        lines.append(f"| {s['optimizer']} | {s['runs']} | {s['trial_evaluations_per_run']} | {s['escaped']} | {s['followers']} | "
                      f"{s['solved_all_three_scenes']} | {s['best_test1_pct_max']:.2f}; {s['best_test1_pct_median']:.2f} | "
                      f"{s['wall_hours_per_run_median']:.3f} |")
-    lines += ["", "| optimiser | seed | generations | best fitness | best Test I agent | Test I % | scene 1 / 2 / 3 % | escaped | solved |",
-              "|---|---:|---:|---:|---|---:|---|---|---|"]
+    lines += ["", "| optimiser | seed | generations | best fitness | escaped (generation) | best Test I agent | Test I % | "
+              "scene 1 / 2 / 3 % | solved |", "|---|---:|---:|---:|---|---|---:|---|---|"]
     for name, rs in runs.items():
         for r in rs:
             scenes = " / ".join(f"{p:.1f}" for p in r["scene_pct"].values())
-            lines.append(f"| {name} | {r['seed']} | {r['generations']} | {r['best_fitness']:.1f} | {r['best_agent']} | "
-                         f"{r['best_test1_pct']:.2f} | {scenes} | {'yes' if r['escaped'] else 'no'} | {'yes' if r['solved'] else 'no'} |")
+            escaped = f"yes ({r['escape_generation']})" if r["escaped"] else "no"
+            lines.append(f"| {name} | {r['seed']} | {r['generations']} | {r['best_fitness']:.1f} | {escaped} | {r['best_agent']} | "
+                         f"{r['best_test1_pct']:.2f} | {scenes} | {'yes' if r['solved'] else 'no'} |")
     return "\n".join(lines) + "\n"
 
 
@@ -131,8 +119,7 @@ def main(argv=None) -> int:
     ap.add_argument("--first-seed", type=int, default=1)
     ap.add_argument("--evaluations", type=int, default=2000 * 60 * 6, help="trial evaluations per run (default 720000)")
     ap.add_argument("--top", type=int, default=10, help="fittest generations of each run that Test I evaluates (default 10)")
-    ap.add_argument("--test1-trials", type=int, help="only the last N Test I trials (smoke tests: the last 15 are the "
-                    "straight road in the three scenes; default all 225)")
+    ap.add_argument("--test1-trials", type=int, help="only the last N Test I trials (smoke tests; default all 225)")
     ap.add_argument("--workers", type=int, default=2, help="runs evolved side by side (default 2, one core each)")
     ap.add_argument("--quiet", action="store_true")
     args = ap.parse_args(argv)
@@ -140,11 +127,10 @@ def main(argv=None) -> int:
         raise SystemExit("--seeds must be >= 1")
 
     import roadevo
+    from roadevo.evaluation.outcomes import run_outcome
 
     base = roadevo.resolve_config(args.config, seed=args.first_seed)
     trials = roadevo.test1_suite()[-args.test1_trials if args.test1_trials else 0:]
-    # the optimiser changes nothing of a trial: one blind reference serves every run
-    blind = int(roadevo.evaluate_test1(blind_driver_genome()[None], config=base, trials=trials).success.sum())
     runs: dict[str, list[dict]] = {}
     summaries = []
     for name in args.optimizers:
@@ -159,9 +145,11 @@ def main(argv=None) -> int:
             run = out / f"seed-{cfg.seed + i}"
             rows = roadevo.read_generations(run)
             best = max(rows, key=lambda r: r["best_fitness"])
+            outcome = run_outcome(rows)
             runs[name].append({"seed": cfg.seed + i, "generations": len(rows), "best_fitness": best["best_fitness"],
-                               "wall_seconds": sum(r["seconds"] for r in rows), "blind_successes": blind,
-                               **test1_of_run(run, args.top, trials, blind)})
+                               "escaped": outcome.escaped, "escape_generation": outcome.escape_generation,
+                               "follower": outcome.follower, "wall_seconds": sum(r["seconds"] for r in rows),
+                               **test1_of_run(run, args.top, trials)})
         summaries.append(summarise(name, runs[name], evaluations))
     report = markdown(summaries, runs)
     (args.out / "comparison.md").write_text(report)

@@ -37,9 +37,9 @@ def test_tiny_comparison_writes_the_report_and_resumes(tmp_path, capsys):
     assert {s["trial_evaluations_per_run"] for s in by_name.values()} == {24}
     assert [r["generations"] for r in report["runs"]["snes"]] == [3, 3]
     for s in by_name.values():
-        assert s["runs"] == 2 and 0 <= s["escaped"] <= 2 and 0 <= s["solved_all_three_scenes"] <= s["escaped"]
+        assert s["runs"] == 2 and s["escaped"] == s["followers"] == s["solved_all_three_scenes"] == 0  # 20-step trials: far below the blind driver
     for r in report["runs"]["ga"]:
-        assert set(r["scene_pct"]) == {"1", "2", "3"} and r["blind_successes"] >= 1  # straight road, heading 0
+        assert set(r["scene_pct"]) == {"1", "2", "3"} and r["escape_generation"] is None
     assert "| cma-es | 2 | 24 |" in (tmp_path / "cmp" / "comparison.md").read_text()
     first = (tmp_path / "cmp" / "comparison.md").read_text()
     assert script.main(argv) == 0  # everything done: reruns nothing, reports the same
