@@ -2,8 +2,8 @@
 
     python experiments/compare_optimizers.py --out runs/compare
 
-runs, for each optimiser, ``--seeds`` independent runs (default 5, seeds 1..5; two at a time,
-as ``roadevo evolve --runs``) of the base config (the paper's, or ``--config``) with as many
+runs, for each optimiser, ``--seeds`` independent runs (default 5, seeds 1..5; side by side,
+one per core, as ``roadevo evolve --runs``) of the base config (the paper's, or ``--config``) with as many
 generations as ``--evaluations`` trial evaluations allow (default 2000 × 60 × 6 = 720 000,
 the paper's budget: 2000 generations for a population of 60). Then Test I (225 trials) of
 each run's ``--top`` fittest generations, and a table in OUT/comparison.md (and
@@ -51,10 +51,10 @@ def budgeted_config(base, name: str, evaluations: int):
 
 
 def evolve_runs(cfg, out: Path, seeds: int, quiet: bool, workers: int) -> None:
-    from roadevo.evaluation.multirun import evolve_many
+    from roadevo.evaluation.multirun import Backend, evolve_many
 
     started = any((out / f"seed-{cfg.seed + i}" / "config.toml").exists() for i in range(seeds))
-    evolve_many(cfg, out, seeds, resume=started, quiet=quiet, workers=workers)
+    evolve_many(cfg, out, seeds, resume=started, quiet=quiet, backend=Backend(workers=workers))
 
 
 def test1_of_run(run: Path, top: int, trials: list) -> dict:
@@ -120,7 +120,8 @@ def main(argv=None) -> int:
     ap.add_argument("--evaluations", type=int, default=2000 * 60 * 6, help="trial evaluations per run (default 720000)")
     ap.add_argument("--top", type=int, default=10, help="fittest generations of each run that Test I evaluates (default 10)")
     ap.add_argument("--test1-trials", type=int, help="only the last N Test I trials (smoke tests; default all 225)")
-    ap.add_argument("--workers", type=int, default=2, help="runs evolved side by side (default 2, one core each)")
+    ap.add_argument("--workers", type=int, default=0, help="runs evolved side by side (default: one per core, "
+                    "as roadevo evolve --runs)")
     ap.add_argument("--quiet", action="store_true")
     args = ap.parse_args(argv)
     if args.seeds < 1:
