@@ -28,22 +28,20 @@ FRAMES = 64_800
 
 
 @njit_serial
-def _sensor_loop(n, texels, road_table, ground_table, texel_m, kx, ky, kw, kcell, level_start, sky_tab):
+def _sensor_loop(n, maps, tables):
     raw = np.empty((25, 3))
     checksum = 0.0
     for i in range(n):
         # a robot driving along the road, 6 cm a step, weaving a little
-        sense_one(texels, road_table, ground_table, 0, (i % 180) * 0.06, 0.01 * (i % 7), 0.001 * (i % 13),
-                  kx, ky, kw, kcell, level_start, texel_m, sky_tab, raw)
+        sense_one(maps, tables, 0, (i % 180) * 0.06, 0.01 * (i % 7), 0.001 * (i % 13), raw)
         checksum += raw[12, 1]
     return checksum
 
 
 def measure_step_profile(preset: str = "standard", repeats: int = 3) -> dict:
     engine = TrialEngine(full_length_environments(), TrialSettings(sensor_preset=preset))
-    g, m = engine.sensor.geometry, engine.sensor.maps
-    args = (m.texels, m.road_table, m.ground_table, float(m.texel_m[0]), g.kernel_x, g.kernel_y, g.kernel_weight,
-            g.kernel_cell, g.level_start, engine.sensor.sky_tables[0])
+    g = engine.sensor.geometry
+    args = (engine.sensor.maps, engine.sensor.tables)
     genomes = cruising_genomes(FRAMES // (180 * engine.n_environments))
     before = numba.get_num_threads()
     numba.set_num_threads(1)

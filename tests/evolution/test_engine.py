@@ -139,3 +139,49 @@ def test_milder_noise_reading_matches_oracle_and_narrows_the_draws(six_environme
     assert noise_channel_value(u, 1.0) is u  # the default reading: the draw itself
     harsh = TrialEngine([env]).run(g[None], trace=True)
     assert not np.array_equal(harsh.trace[0, 0, :n, 11:], res.trace[0, 0, :n, 11:])
+
+
+def test_owners_of_the_choices_and_the_radius():
+    """config.py still spells out the perceptions, sensor presets and on-road radius: they must
+    stay the owners' (the engine's modes, the sensor's presets, the road's radius)."""
+    from roadevo.camera.sensor import PRESETS
+    from roadevo.config import CHOICES, TrialConfig
+    from roadevo.evolution.engine import PERCEPTION_MODES
+    from roadevo.scene.road import ON_ROAD_RADIUS_M
+
+    assert CHOICES["trial.perception"] == tuple(PERCEPTION_MODES)
+    assert set(CHOICES["trial.sensor_preset"]) == set(PRESETS)
+    assert TrialConfig().on_road_radius_m == ON_ROAD_RADIUS_M == TrialSettings().on_road_radius_m
+
+
+def test_genome_layout_and_kernel_slots_follow_the_network_shape():
+    from roadevo.controller import ctrnn
+    from roadevo.evolution import engine
+
+    parts = [ctrnn.W_IN, ctrnn.W_HH, ctrnn.W_OUT, ctrnn.TAU, ctrnn.BIAS_HIDDEN]
+    sizes = [ctrnn.N_INPUTS * ctrnn.N_HIDDEN, ctrnn.N_HIDDEN**2, ctrnn.N_HIDDEN * ctrnn.N_OUTPUTS, ctrnn.N_HIDDEN, ctrnn.N_HIDDEN]
+    assert [p.stop - p.start for p in parts] == sizes
+    assert [p.start for p in parts[1:]] == [p.stop for p in parts[:-1]] and parts[0].start == 0
+    assert [ctrnn.W_IN_START, ctrnn.W_HH_START, ctrnn.W_OUT_START, ctrnn.TAU_START, ctrnn.BIAS_HIDDEN_START] == [p.start for p in parts]
+    assert (ctrnn.BIAS_INPUT, ctrnn.BIAS_OUTPUT, ctrnn.GAIN, ctrnn.N_GENES) == tuple(parts[-1].stop + k for k in range(4))
+    assert ctrnn.N_OUTPUTS == len(ctrnn.OUTPUT_NEURONS)
+    assert engine.TRACE_COLUMNS[engine.TRACE_SENSOR] == "sensor_0" and len(engine.TRACE_COLUMNS) == engine.TRACE_SENSOR + ctrnn.N_INPUTS
+    assert engine.TRACE_COLUMNS[engine.TRACE_TILE] == "tile" and engine.RESULT_SLOTS[engine.R_HEADING] == "heading"
+
+
+@pytest.mark.slow
+def test_a_second_process_loads_the_kernels_from_numbas_disk_cache():
+    """The kernels take NamedTuple bundles; Numba must still cache them on disk across processes."""
+    import subprocess
+    import sys
+
+    probe = ("import numpy as np\n"
+             "from roadevo.evolution.engine import Environment, TrialEngine, _run_trials\n"
+             "from roadevo.scene.road import straight_road\n"
+             "from roadevo.scene.scenes import colour_scene\n"
+             "TrialEngine([Environment(colour_scene(1), straight_road(5), 0.0, 1)]).run(np.full((1, 243), 0.5), max_steps=5)\n"
+             "print(sum(_run_trials.stats.cache_hits.values()), sum(_run_trials.stats.cache_misses.values()))\n")
+    for _ in range(2):  # the first may compile and write the cache
+        out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True).stdout.split()
+    hits, misses = map(int, out)
+    assert hits == 1 and misses == 0

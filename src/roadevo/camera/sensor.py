@@ -19,12 +19,14 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import NamedTuple
 
 import numba
 import numpy as np
 
 from roadevo._jit import njit_inline, njit_parallel
 from roadevo.camera.camera import Camera, pixel_geometry
+from roadevo.scene.road import ON_ROAD_RADIUS_M
 from roadevo.scene.sampling import sky_sample
 from roadevo.scene.sky import Sky
 from roadevo.scene.world_map import GROUND_MAP_TEXELS, N_LEVELS, MapBuffer, WorldMaps, build_world_maps, map_bilinear_numpy, map_bilinear_slow
@@ -96,7 +98,7 @@ class SensorGeometry:
     def n_cells(self) -> int:
         return int(self.cell_start.size - 1)
 
-    def level_reach(self, on_road_radius_m: float = 0.60) -> np.ndarray:
+    def level_reach(self, on_road_radius_m: float = ON_ROAD_RADIUS_M) -> np.ndarray:
         """Per mip level, the farthest its strata lie from a robot within ``on_road_radius_m``
         of a tile centre: how far each level of a world map must reach (see ``road_map_box``)."""
         dist = np.hypot(self.x, self.y)
@@ -217,14 +219,31 @@ def sky_table(sky: Sky, camera: Camera = Camera(), preset: SensorPreset | None =
     return np.concatenate([out, out[:1]])
 
 
-@njit_inline
-def sense_one(texels, road_table, ground_table, e, x, y, heading, kx, ky, kw, kcell, level_start, texel_m, sky_tab, out):
-    """Raw channel means (cells, 3) seen by one robot at (x, y, heading) in world e.
+class SensorTables(NamedTuple):
+    """What the sensor kernel reads besides the world maps, as one bundle (see
+    :class:`roadevo.scene.world_map.WorldMaps`): the strata sorted by mip level
+    (``level_start[L]:level_start[L+1]`` are level L's), each with its robot-frame centre
+    (kx, ky), weight kw and cell kcell, and the sky's share per world: ``sky_tabs[sky_of_world[e]]``
+    (heading bins × cells × 3)."""
 
-    Strata come sorted by mip level (``level_start[L]:level_start[L+1]`` are level L's), each
-    with its robot-frame centre (kx, ky), weight kw and cell kcell; ``texel_m`` is the level-0
-    texel size. The sky's share comes from ``sky_tab`` (heading bins × cells × 3), interpolated.
-    """
+    kx: np.ndarray
+    ky: np.ndarray
+    kw: np.ndarray
+    kcell: np.ndarray
+    level_start: np.ndarray
+    sky_tabs: np.ndarray
+    sky_of_world: np.ndarray
+
+
+@njit_inline
+def sense_one(maps, tables, e, x, y, heading, out):
+    """Raw channel means (cells, 3) seen by one robot at (x, y, heading) in world e, from its
+    :class:`WorldMaps` ``maps`` and the :class:`SensorTables` ``tables``; the sky's share is
+    interpolated between heading bins."""
+    texels, road_table, ground_table = maps.texels, maps.road_table, maps.ground_table
+    kx, ky, kw, kcell, level_start = tables.kx, tables.ky, tables.kw, tables.kcell, tables.level_start
+    texel_m = maps.texel_m[e]
+    sky_tab = tables.sky_tabs[tables.sky_of_world[e]]
     c = math.cos(heading)
     s = math.sin(heading)
     n_bins = sky_tab.shape[0] - 1
@@ -273,11 +292,9 @@ def sense_one(texels, road_table, ground_table, e, x, y, heading, kx, ky, kw, kc
 
 
 @njit_parallel
-def _sense_batch(texels, road_table, ground_table, texel_m, world, poses, kx, ky, kw, kcell, level_start, sky_tabs, sky_of_world, out):
+def _sense_batch(maps, tables, world, poses, out):
     for i in numba.prange(poses.shape[0]):
-        e = world[i]
-        sense_one(texels, road_table, ground_table, e, poses[i, 0], poses[i, 1], poses[i, 2],
-                  kx, ky, kw, kcell, level_start, texel_m[e], sky_tabs[sky_of_world[e]], out[i])
+        sense_one(maps, tables, world[i], poses[i, 0], poses[i, 1], poses[i, 2], out[i])
 
 
 def build_sensor_maps(worlds, camera: Camera = Camera(), preset: SensorPreset | str = "standard", buffer: MapBuffer | None = None) -> WorldMaps:
@@ -304,6 +321,8 @@ class FastSensor:
         if not np.allclose(maps.texel_m, texel):
             raise ValueError("all worlds of one sensor must share the map texel size")
         self.geometry = sensor_geometry(camera, self.preset, texel)
+        g = self.geometry
+        self.tables = SensorTables(g.kernel_x, g.kernel_y, g.kernel_weight, g.kernel_cell, g.level_start, self.sky_tables, self.sky_of_world)
 
     def read(self, world: np.ndarray, poses: np.ndarray) -> np.ndarray:
         """Raw channel means (n, grid*grid, 3) for robots in worlds ``world`` (n,) at ``poses`` (n, 3)."""
@@ -313,11 +332,8 @@ class FastSensor:
             raise ValueError(f"poses must be (n, 3) matching world (n,), got {poses.shape} and {world.shape}")
         if world.size and (world.min() < 0 or world.max() >= self.maps.n_worlds):
             raise ValueError(f"world indices must be in [0, {self.maps.n_worlds})")
-        g = self.geometry
-        out = np.empty((world.size, g.cell_start.size - 1, 3))
-        m = self.maps
-        _sense_batch(m.texels, m.road_table, m.ground_table, m.texel_m, world, poses, g.kernel_x, g.kernel_y, g.kernel_weight,
-                     g.kernel_cell, g.level_start, self.sky_tables, self.sky_of_world, out)
+        out = np.empty((world.size, self.geometry.n_cells, 3))
+        _sense_batch(self.maps, self.tables, world, poses, out)
         return out
 
 

@@ -22,19 +22,37 @@ from dataclasses import dataclass
 import numpy as np
 
 N_INPUTS = 25
+"""Sensor neurons: one per cell of the camera's 5 × 5 grid."""
 N_HIDDEN = 6
-N_OUTPUTS = 7
+"""Fully recurrent hidden neurons."""
 
-W_IN = slice(0, 150)
-W_HH = slice(150, 186)
-W_OUT = slice(186, 228)
-TAU = slice(228, 234)
-BIAS_HIDDEN = slice(234, 240)
-BIAS_INPUT = 240
-BIAS_OUTPUT = 241
-GAIN = 242
-N_GENES = 243
-"""228 weights + 6 time constants + 8 biases + 1 gain."""
+OUTPUT_NEURONS = ("left_minus", "left_plus", "right_minus", "right_plus", "alpha", "beta", "gamma")
+"""The output neurons in order (the paper's 32..38): M_L = left_plus − left_minus,
+M_R = right_plus − right_minus, and the three unnormalised colour weights."""
+LEFT_MINUS, LEFT_PLUS, RIGHT_MINUS, RIGHT_PLUS, OUT_ALPHA, OUT_BETA, OUT_GAMMA = range(len(OUTPUT_NEURONS))
+N_OUTPUTS = len(OUTPUT_NEURONS)
+
+
+def _after(part, n: int) -> slice:
+    """The ``n`` genes that follow ``part`` (a slice or a single gene index)."""
+    start = part.stop if isinstance(part, slice) else part + 1
+    return slice(start, start + n)
+
+
+# The genome's layout, derived from the network's shape. Slices for NumPy; the kernels read the
+# ``*_START`` integers (Numba freezes module-level integers into compiled code as constants).
+W_IN = slice(0, N_INPUTS * N_HIDDEN)
+W_HH = _after(W_IN, N_HIDDEN * N_HIDDEN)
+W_OUT = _after(W_HH, N_HIDDEN * N_OUTPUTS)
+TAU = _after(W_OUT, N_HIDDEN)
+BIAS_HIDDEN = _after(TAU, N_HIDDEN)
+BIAS_INPUT = BIAS_HIDDEN.stop
+BIAS_OUTPUT = BIAS_INPUT + 1
+GAIN = BIAS_OUTPUT + 1
+N_GENES = GAIN + 1
+"""243 for 25-6-7: 228 weights + 6 time constants + 8 biases + 1 gain."""
+W_IN_START, W_HH_START, W_OUT_START, TAU_START, BIAS_HIDDEN_START = (
+    part.start for part in (W_IN, W_HH, W_OUT, TAU, BIAS_HIDDEN))
 
 
 @dataclass(frozen=True)
@@ -144,23 +162,23 @@ def euler_step(net: Network, hidden_state: np.ndarray, inputs: np.ndarray, dt: f
 
 def motor_and_colour(f_out: np.ndarray) -> tuple[float, float, float, float, float]:
     """(M_L, M_R, α, β, γ) from the seven output firing rates."""
-    m_left = f_out[1] - f_out[0]
-    m_right = f_out[3] - f_out[2]
-    mix = f_out[4:7] / np.sum(f_out[4:7])
+    m_left = f_out[LEFT_PLUS] - f_out[LEFT_MINUS]
+    m_right = f_out[RIGHT_PLUS] - f_out[RIGHT_MINUS]
+    weights = f_out[[OUT_ALPHA, OUT_BETA, OUT_GAMMA]]
+    mix = weights / np.sum(weights)
     return float(m_left), float(m_right), float(mix[0]), float(mix[1]), float(mix[2])
 
 
 def layout_table() -> list[tuple[str, int, int, str]]:
     """(name, first gene, last gene + 1, the GeneRanges field that maps it) for docs and tests."""
+    i, h, o = N_INPUTS, N_HIDDEN, N_OUTPUTS
     return [
-        ("w sensor->hidden (25x6, row = sensor)", 0, 150, "weight_input"),
-        ("w hidden->hidden (6x6, row = source)", 150, 186, "weight_hidden"),
-        ("w hidden->output (6x7, row = source)", 186, 228, "weight_output"),
-        ("tau hidden (6)", 228, 234, "tau (log-linear)"),
-        ("bias hidden (6)", 234, 240, "bias_hidden"),
-        ("bias sensors beta_I", 240, 241, "bias_input"),
-        ("bias outputs beta_O", 241, 242, "bias_output"),
-        ("gain g", 242, 243, "gain"),
+        (f"w sensor->hidden ({i}x{h}, row = sensor)", W_IN.start, W_IN.stop, "weight_input"),
+        (f"w hidden->hidden ({h}x{h}, row = source)", W_HH.start, W_HH.stop, "weight_hidden"),
+        (f"w hidden->output ({h}x{o}, row = source)", W_OUT.start, W_OUT.stop, "weight_output"),
+        (f"tau hidden ({h})", TAU.start, TAU.stop, "tau (log-linear)"),
+        (f"bias hidden ({h})", BIAS_HIDDEN.start, BIAS_HIDDEN.stop, "bias_hidden"),
+        ("bias sensors beta_I", BIAS_INPUT, BIAS_INPUT + 1, "bias_input"),
+        ("bias outputs beta_O", BIAS_OUTPUT, BIAS_OUTPUT + 1, "bias_output"),
+        ("gain g", GAIN, GAIN + 1, "gain"),
     ]
-
-

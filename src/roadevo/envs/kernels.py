@@ -18,16 +18,19 @@ for one robot), :class:`RobotBatch`
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numba
 import numpy as np
 
 from roadevo._jit import njit_parallel, njit_serial
 from roadevo._random import noise_channel_value_jit, uniform_at
-from roadevo.camera.sensor import sense_one
+from roadevo.camera.sensor import SensorTables, sense_one
+from roadevo.envs.worlds import WorldTables
 from roadevo.evolution.engine import TrialSettings, _tile_at
 from roadevo.evolution.fitness import FitnessParams, trial_fitness_jit, wheel_term_jit
 from roadevo.robot.kinematics import RobotParams, differential_drive_jit
+from roadevo.scene.world_map import WorldMaps
 
 RGB, GREY, DYNAMIC = 0, 1, 2
 PERCEPTIONS = {"rgb": RGB, "grey": GREY, "dynamic": DYNAMIC}
@@ -36,8 +39,10 @@ PERCEPTIONS = {"rgb": RGB, "grey": GREY, "dynamic": DYNAMIC}
 chosen by the agent: actions 2-4 are non-negative weights, normalised to sum 1 (1/3
 each if all are 0), applied from the observation after that step on (the paper's
 dynamic colour perception, with the agent in the CTRNN's place)."""
-ACTION_SIZE = {"rgb": 2, "grey": 2, "dynamic": 5}
-"""Action components per perception: (M_L, M_R), plus three colour weights for 'dynamic'."""
+ACTION_LEFT, ACTION_RIGHT, ACTION_ALPHA, ACTION_BETA, ACTION_GAMMA = range(5)
+"""Action components: (M_L, M_R), then for 'dynamic' the three colour weights."""
+ACTION_SIZE = {"rgb": ACTION_RIGHT + 1, "grey": ACTION_RIGHT + 1, "dynamic": ACTION_GAMMA + 1}
+"""Action components per perception."""
 
 SKIP, STEP, OBSERVE = 0, 1, 2
 """What the driver does with a robot: leave it as it is, take a step, or only observe
@@ -48,42 +53,79 @@ X, Y, HEADING, STEPS, WHEEL_SUM, TILE, RETURNED, ALPHA, BETA, GAMMA = range(10)
 STATE_COLUMNS = ("x", "y", "heading", "steps", "wheel_sum", "tile", "returned", "alpha", "beta", "gamma")
 
 
+class StepScalars(NamedTuple):
+    """The scalars every robot of one step call shares, as the kernels take them (by name)."""
+
+    mode: int
+    """A value of ``PERCEPTIONS``."""
+    max_steps: int
+    s_max: float
+    """Largest wheel speed, mm/s."""
+    track: float
+    step_s: float
+    radius: float
+    """On-road radius of a tile circle, m."""
+    h_reward: float
+    t_norm: float
+    eta: float
+    lam: float
+    noise_amplitude: float
+
+
+class RobotArrays(NamedTuple):
+    """Per robot i: its action, what to do (SKIP, STEP, OBSERVE), state row, world, noise seed,
+    and where its observation, reward and ends are written."""
+
+    actions: np.ndarray
+    what: np.ndarray
+    state: np.ndarray
+    world: np.ndarray
+    noise_seed: np.ndarray
+    obs: np.ndarray
+    rewards: np.ndarray
+    terminated: np.ndarray
+    truncated: np.ndarray
+
+
 @njit_serial
-def step_robot(action, mode, what, s, world, noise_seed, noise_amplitude, centres, d_ref, noise_channel, max_steps, s_max, track, step_s,
-               radius, h_reward, t_norm, eta, lam, texels, road_table, ground_table, texel_m, kx, ky, kw, kcell,
-               level_start, sky_tab, raw, obs):
-    """One robot: if ``what`` is STEP, act on ``action`` and update its state row ``s`` (see
-    the column names); then write its observation into ``obs`` (flat). Returns (reward,
-    terminated, truncated). ``centres``, ``d_ref``, ``noise_channel``: its world's; the noise
-    channel's draws are U(0.5 − a/2, 0.5 + a/2) for ``noise_amplitude`` a."""
+def step_robot(action, what, s, w, noise_seed, step, worlds, maps, tables, raw, obs):
+    """One robot in world ``w``: if ``what`` is STEP, act on ``action`` and update its state row
+    ``s`` (see the column names); then write its observation into ``obs`` (flat). Returns
+    (reward, terminated, truncated). ``step``: the :class:`StepScalars`; ``worlds``: the
+    :class:`roadevo.envs.worlds.WorldTables`; ``maps``, ``tables``: the sensor's world maps and
+    tables; ``raw`` (cells, 3): scratch. The noise channel's draws are U(0.5 − a/2, 0.5 + a/2)
+    for ``step.noise_amplitude`` a."""
+    centres = worlds.centres[worlds.tile_start[w] : worlds.tile_start[w + 1]]
+    noise_channel = worlds.noise_channel[w]
+    mode, s_max = step.mode, step.s_max
     reward = 0.0
     terminated = False
     truncated = False
     if what == STEP:
-        s_left = min(max(action[0], -1.0), 1.0) * s_max
-        s_right = min(max(action[1], -1.0), 1.0) * s_max
+        s_left = min(max(action[ACTION_LEFT], -1.0), 1.0) * s_max
+        s_right = min(max(action[ACTION_RIGHT], -1.0), 1.0) * s_max
         g = wheel_term_jit(s_left, s_right, s_max)
         s[WHEEL_SUM] += g
-        x, y, heading = differential_drive_jit(s[X], s[Y], s[HEADING], s_left, s_right, track, step_s)
+        x, y, heading = differential_drive_jit(s[X], s[Y], s[HEADING], s_left, s_right, step.track, step.step_s)
         s[X] = x
         s[Y] = y
         s[HEADING] = heading
         s[STEPS] += 1.0
-        now = _tile_at(x, y, centres, radius * radius)
+        now = _tile_at(x, y, centres, step.radius * step.radius)
         terminated = now < 0
         if not terminated:
             s[TILE] = now
-        truncated = (not terminated) and s[STEPS] >= max_steps
-        reward = g / t_norm
+        truncated = (not terminated) and s[STEPS] >= step.max_steps
+        reward = g / step.t_norm
         if terminated or truncated:
-            ratio = math.hypot(x - centres[0, 0], y - centres[0, 1]) / d_ref
-            total = trial_fitness_jit(s[WHEEL_SUM], ratio, s[TILE] == 0.0, terminated, h_reward, t_norm, eta, lam)
+            ratio = math.hypot(x - centres[0, 0], y - centres[0, 1]) / worlds.d_ref[w]
+            total = trial_fitness_jit(s[WHEEL_SUM], ratio, s[TILE] == 0.0, terminated, step.h_reward, step.t_norm, step.eta, step.lam)
             reward = total - s[RETURNED]
         s[RETURNED] += reward
         if mode == DYNAMIC:
-            a = min(max(action[2], 0.0), 1.0)
-            b = min(max(action[3], 0.0), 1.0)
-            c = min(max(action[4], 0.0), 1.0)
+            a = min(max(action[ACTION_ALPHA], 0.0), 1.0)
+            b = min(max(action[ACTION_BETA], 0.0), 1.0)
+            c = min(max(action[ACTION_GAMMA], 0.0), 1.0)
             total_weight = a + b + c
             if total_weight > 0.0:
                 s[ALPHA] = a / total_weight
@@ -94,11 +136,11 @@ def step_robot(action, mode, what, s, world, noise_seed, noise_amplitude, centre
                 s[BETA] = 1.0 / 3.0
                 s[GAMMA] = 1.0 / 3.0
     n_cells = raw.shape[0]
-    sense_one(texels, road_table, ground_table, world, s[X], s[Y], s[HEADING], kx, ky, kw, kcell, level_start, texel_m, sky_tab, raw)
+    sense_one(maps, tables, w, s[X], s[Y], s[HEADING], raw)
     if noise_channel >= 0:  # the engine's draws: counter = step × cells + cell
         base = np.uint64(np.int64(s[STEPS])) * np.uint64(n_cells)
         for c in range(n_cells):
-            raw[c, noise_channel] = noise_channel_value_jit(uniform_at(noise_seed, base + np.uint64(c)), noise_amplitude)
+            raw[c, noise_channel] = noise_channel_value_jit(uniform_at(noise_seed, base + np.uint64(c)), step.noise_amplitude)
     for c in range(n_cells):
         r = min(max(raw[c, 0], 0.0), 1.0)
         g = min(max(raw[c, 1], 0.0), 1.0)
@@ -113,36 +155,36 @@ def step_robot(action, mode, what, s, world, noise_seed, noise_amplitude, centre
 
 
 @njit_serial
-def _step_robot_at(i, actions, mode, what, state, world, noise_seed, noise_amplitude, centres_all, tile_start, d_ref, noise_channel, max_steps,
-                   s_max, track, step_s, radius, h_reward, t_norm, eta, lam, texels, road_table, ground_table, texel_m,
-                   kx, ky, kw, kcell, level_start, sky_tabs, sky_of_world, obs, rewards, terminated, truncated):
-    """Robot i of the batch arrays: its world's tables picked out, :func:`step_robot`, its outputs written."""
-    if what[i] == SKIP:
+def _step_robot_at(i, robots, step, worlds, maps, tables):
+    """Robot i of the :class:`RobotArrays` ``robots``: :func:`step_robot`, its outputs written."""
+    if robots.what[i] == SKIP:
         return
-    w = world[i]
-    sky_tab = sky_tabs[sky_of_world[w]]
-    raw = np.empty((sky_tab.shape[1], 3))
-    r, te, tr = step_robot(actions[i], mode, what[i], state[i], w, noise_seed[i], noise_amplitude, centres_all[tile_start[w] : tile_start[w + 1]],
-                           d_ref[w], noise_channel[w], max_steps, s_max, track, step_s, radius, h_reward, t_norm, eta, lam,
-                           texels, road_table, ground_table, texel_m[w], kx, ky, kw, kcell, level_start, sky_tab, raw, obs[i])
-    rewards[i] = r
-    terminated[i] = te
-    truncated[i] = tr
+    raw = np.empty((tables.sky_tabs.shape[2], 3))
+    r, te, tr = step_robot(robots.actions[i], robots.what[i], robots.state[i], robots.world[i], robots.noise_seed[i], step, worlds,
+                           maps, tables, raw, robots.obs[i])
+    robots.rewards[i] = r
+    robots.terminated[i] = te
+    robots.truncated[i] = tr
 
 
 @njit_parallel
-def _step_robots(order, *batch):
-    """Every robot, in parallel, in the order ``order``; ``batch``: the arguments of :func:`_step_robot_at` after ``i``."""
+def _step_robots(order, robot_fields, step_fields, world_fields, map_fields, table_fields):
+    """Every robot, in parallel, in the order ``order``. The bundles come as plain tuples of
+    their fields (see :meth:`RobotBatch.step`) and are named here, at no cost in compiled code."""
+    robots, step, worlds = RobotArrays(*robot_fields), StepScalars(*step_fields), WorldTables(*world_fields)
+    maps, tables = WorldMaps(*map_fields), SensorTables(*table_fields)
     for k in numba.prange(order.shape[0]):
-        _step_robot_at(order[k], *batch)
+        _step_robot_at(order[k], robots, step, worlds, maps, tables)
 
 
 @njit_serial
-def _step_robots_serial(order, *batch):
+def _step_robots_serial(order, robot_fields, step_fields, world_fields, map_fields, table_fields):
     """:func:`_step_robots` without the thread pool, for one robot (a single environment),
     where starting the pool would cost more than the step."""
+    robots, step, worlds = RobotArrays(*robot_fields), StepScalars(*step_fields), WorldTables(*world_fields)
+    maps, tables = WorldMaps(*map_fields), SensorTables(*table_fields)
     for k in range(order.shape[0]):
-        _step_robot_at(order[k], *batch)
+        _step_robot_at(order[k], robots, step, worlds, maps, tables)
 
 
 _TRIAL = TrialSettings()
@@ -175,6 +217,12 @@ class RobotBatch:
         self.noise_seed = np.zeros(self.n, np.uint64)
         self.obs = np.zeros((self.n, n_cells * 3 if perception == "rgb" else n_cells))
         self._no_action = np.zeros((self.n, self.action_size))
+        step = StepScalars(mode=PERCEPTIONS[perception], max_steps=self.max_steps, s_max=float(robot.max_wheel_speed_mm_s),
+                           track=float(robot.track_m), step_s=float(robot.step_s), radius=self.on_road_radius_m,
+                           h_reward=float(fitness.distance_reward), t_norm=float(fitness.normaliser_steps),
+                           eta=float(fitness.first_tile_factor), lam=float(fitness.stayed_on_road_factor),
+                           noise_amplitude=self.noise_amplitude)
+        self._step = tuple(step)
 
     def place(self, i, world: int, start_x: float, start_y: float, heading: float, noise_seed: int) -> None:
         """Start robot(s) ``i`` on an episode: at (start_x, start_y, heading) in ``world``, no steps taken."""
@@ -206,16 +254,12 @@ class RobotBatch:
         rewards = np.zeros(self.n)
         terminated = np.zeros(self.n, np.bool_)
         truncated = np.zeros(self.n, np.bool_)
-        sensor = worlds.sensor
-        g, m, f, r = sensor.geometry, sensor.maps, self.fitness, self.robot
+        robots = RobotArrays(actions, what, self.state, self.world, self.noise_seed, self.obs, rewards, terminated, truncated)
         # robots in the same world one after another: their map reads share the cache (measured
         # a quarter faster at N = 4096 over 12 worlds); each robot's work is independent of the order
         order = np.argsort(self.world, kind="stable")
         driver = _step_robots if self.n > 1 else _step_robots_serial
-        driver(order, actions, PERCEPTIONS[self.perception], what, self.state, self.world, self.noise_seed, self.noise_amplitude, worlds.centres,
-               worlds.tile_start, worlds.d_ref, worlds.noise_channel, self.max_steps, r.max_wheel_speed_mm_s, r.track_m,
-               r.step_s, self.on_road_radius_m, f.distance_reward, float(f.normaliser_steps), f.first_tile_factor,
-               f.stayed_on_road_factor, m.texels, m.road_table, m.ground_table, m.texel_m, g.kernel_x, g.kernel_y,
-               g.kernel_weight, g.kernel_cell, g.level_start, sensor.sky_tables, sensor.sky_of_world, self.obs,
-               rewards, terminated, truncated)
+        # the bundles go in as plain tuples: Numba types a NamedTuple argument in Python on every
+        # call (15 µs more for these five, a tenth of a single environment's step), a plain tuple in C
+        driver(order, tuple(robots), self._step, tuple(worlds.tables), tuple(worlds.sensor.maps), tuple(worlds.sensor.tables))
         return rewards, terminated, truncated

@@ -12,8 +12,8 @@ building one per reset would cost more than the steps of an episode.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import Sequence
+from dataclasses import dataclass, field
+from typing import NamedTuple, Sequence
 
 import numpy as np
 
@@ -122,6 +122,15 @@ def draw_episode(rng: np.random.Generator, scene_keys: tuple, n_roads: int, star
     return Episode(scene, road, heading, noise_seed)
 
 
+class WorldTables(NamedTuple):
+    """Per world, what the step kernel reads besides the maps (see :class:`Worlds`)."""
+
+    centres: np.ndarray
+    tile_start: np.ndarray
+    d_ref: np.ndarray
+    noise_channel: np.ndarray
+
+
 @dataclass(frozen=True, eq=False)
 class Worlds:
     """(scene, road) worlds as the step kernel takes them: their sensor (maps, skies, strata)
@@ -135,6 +144,11 @@ class Worlds:
     tile_start: np.ndarray
     d_ref: np.ndarray
     noise_channel: np.ndarray
+    tables: WorldTables = field(init=False)
+    """The four arrays above as the kernel's bundle."""
+
+    def __post_init__(self):
+        object.__setattr__(self, "tables", WorldTables(self.centres, self.tile_start, self.d_ref, self.noise_channel))
 
     @property
     def n_worlds(self) -> int:

@@ -13,7 +13,7 @@ import numpy as np
 
 from roadevo._random import noise_channel_value, uniform_at_numpy
 from roadevo.camera.sensor import sense_numpy
-from roadevo.controller.ctrnn import decode, euler_step, motor_and_colour, outputs
+from roadevo.controller.ctrnn import N_HIDDEN, N_INPUTS, decode, euler_step, motor_and_colour, outputs
 from roadevo.evolution.engine import NONFINITE_TRIAL_FITNESS, TRACE_COLUMNS, Environment, TrialEngine, TrialSettings
 from roadevo.evolution.fitness import trial_fitness, wheel_term
 from roadevo.robot.kinematics import differential_drive
@@ -26,7 +26,7 @@ def oracle_trial(genome: np.ndarray, env: Environment, settings: TrialSettings =
     sensor = engine.sensor
     net = decode(genome, settings.genes)
     robot = settings.robot
-    hidden = np.zeros(6)
+    hidden = np.zeros(N_HIDDEN)
     _, _, alpha, beta, gamma = motor_and_colour(outputs(net, hidden))
     if settings.perception == "grey":
         alpha = beta = gamma = 1.0 / 3.0
@@ -37,7 +37,7 @@ def oracle_trial(genome: np.ndarray, env: Environment, settings: TrialSettings =
     for t in range(settings.max_steps):
         raw = sense_numpy(sensor, 0, (x, y, heading))
         if env.scene.noise_channel >= 0:
-            raw[:, env.scene.noise_channel] = noise_channel_value(uniform_at_numpy(env.noise_seed, t * 25 + np.arange(25)),
+            raw[:, env.scene.noise_channel] = noise_channel_value(uniform_at_numpy(env.noise_seed, t * N_INPUTS + np.arange(N_INPUTS)),
                                                                  settings.noise_amplitude)
         mixed = raw @ np.array([alpha, beta, gamma])
         hidden = euler_step(net, hidden, mixed, robot.step_s)

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numba
 import numpy as np
@@ -23,18 +24,30 @@ from roadevo._jit import njit_parallel, njit_serial
 from roadevo._random import noise_channel_value_jit, uniform_at
 from roadevo.camera.camera import Camera
 from roadevo.camera.sensor import PRESETS, FastSensor, build_sensor_maps, sense_one
-from roadevo.controller.ctrnn import GeneRanges, N_GENES, N_HIDDEN, N_INPUTS, N_OUTPUTS, decode_batch
+from roadevo.controller.ctrnn import (
+    BIAS_HIDDEN_START, BIAS_INPUT, BIAS_OUTPUT, GAIN, LEFT_MINUS, LEFT_PLUS, N_GENES, N_HIDDEN, N_INPUTS, N_OUTPUTS, OUT_ALPHA,
+    OUT_BETA, OUT_GAMMA, RIGHT_MINUS, RIGHT_PLUS, TAU_START, W_HH_START, W_IN_START, W_OUT_START, GeneRanges, decode_batch,
+)
 from roadevo.evolution.fitness import NONFINITE_TRIAL_FITNESS, FitnessParams, trial_fitness_jit, wheel_term_jit
 from roadevo.robot.kinematics import RobotParams, differential_drive_jit
 from roadevo.scene.road import ON_ROAD_RADIUS_M, Road
 from roadevo.scene.scenes import Scene
 from roadevo.scene.world_map import MapBuffer
 
-TRACE_COLUMNS = ("t", "x", "y", "heading", "s_left", "s_right", "alpha", "beta", "gamma", "on_road", "tile") + tuple(
-    f"sensor_{i}" for i in range(N_INPUTS)
-)
+TRACE_STATE = ("t", "x", "y", "heading", "s_left", "s_right", "alpha", "beta", "gamma", "on_road", "tile")
+TRACE_COLUMNS = TRACE_STATE + tuple(f"sensor_{i}" for i in range(N_INPUTS))
 """Columns of a per-step trace: the state after step t, the wheel speeds (mm/s) and colour
 weights used in it, and the 25 mixed sensor values it saw."""
+TRACE_T, TRACE_X, TRACE_Y, TRACE_HEADING, TRACE_S_LEFT, TRACE_S_RIGHT, TRACE_ALPHA, TRACE_BETA, TRACE_GAMMA, TRACE_ON_ROAD, TRACE_TILE = range(
+    len(TRACE_STATE))
+TRACE_SENSOR = len(TRACE_STATE)
+"""Trace column indices (the kernel writes them by name); ``TRACE_SENSOR + c`` is sensor c."""
+
+RESULT_SLOTS = ("fitness", "steps", "left_road", "tiles_reached", "last_tile", "distance_ratio", "wheel_sum", "nonfinite", "x", "y", "heading")
+"""What :func:`run_trial` writes per trial, one float64 each (counts and flags exactly)."""
+(R_FITNESS, R_STEPS, R_LEFT_ROAD, R_TILES_REACHED, R_LAST_TILE, R_DISTANCE_RATIO, R_WHEEL_SUM, R_NONFINITE,
+ R_X, R_Y, R_HEADING) = range(len(RESULT_SLOTS))
+N_RESULTS = len(RESULT_SLOTS)
 
 
 @dataclass(frozen=True, eq=False)
@@ -71,7 +84,50 @@ class TrialSettings:
     """The noise channel's draws are U(0.5 − a/2, 0.5 + a/2) (1: U(0, 1))."""
 
 
-PERCEPTION_MODES = {"dynamic": 0, "grey": 1, "fixed": 2}
+DYNAMIC, GREY, FIXED = 0, 1, 2
+PERCEPTION_MODES = {"dynamic": DYNAMIC, "grey": GREY, "fixed": FIXED}
+
+
+class TrialScalars(NamedTuple):
+    """The scalars every trial of one engine call shares, as the kernels take them (by name)."""
+
+    max_steps: int
+    s_max: float
+    """Largest wheel speed, mm/s."""
+    track: float
+    step_s: float
+    radius: float
+    """On-road radius of a tile circle, m."""
+    h_reward: float
+    t_norm: float
+    eta: float
+    lam: float
+    noise_amplitude: float
+    perception: int
+    """A value of ``PERCEPTION_MODES``."""
+    stop_at_penultimate: bool
+
+    @classmethod
+    def of(cls, s: TrialSettings, max_steps: int) -> TrialScalars:
+        r, f = s.robot, s.fitness
+        return cls(max_steps=int(max_steps), s_max=float(r.max_wheel_speed_mm_s), track=float(r.track_m), step_s=float(r.step_s),
+                   radius=float(s.on_road_radius_m), h_reward=float(f.distance_reward), t_norm=float(f.normaliser_steps),
+                   eta=float(f.first_tile_factor), lam=float(f.stayed_on_road_factor), noise_amplitude=float(s.noise_amplitude),
+                   perception=PERCEPTION_MODES[s.perception], stop_at_penultimate=bool(s.stop_at_penultimate))
+
+
+class EnvironmentTables(NamedTuple):
+    """Per environment e: its start pose ``starts[e]`` (x, y, heading), noise seed and channel,
+    tile centres ``centres[tile_start[e]:tile_start[e + 1]]``, D_r and world map index."""
+
+    starts: np.ndarray
+    noise_seeds: np.ndarray
+    noise_channels: np.ndarray
+    centres: np.ndarray
+    tile_start: np.ndarray
+    d_ref: np.ndarray
+    world_of_env: np.ndarray
+
 
 @dataclass(frozen=True)
 class TrialResults:
@@ -118,7 +174,7 @@ def _tile_at(x, y, centres, radius2):
 @njit_serial
 def _hidden_rates(p, hidden, f_hid):
     for j in range(N_HIDDEN):
-        f_hid[j] = _sigmoid(hidden[j] + p[234 + j])
+        f_hid[j] = _sigmoid(hidden[j] + p[BIAS_HIDDEN_START + j])
 
 
 @njit_serial
@@ -127,18 +183,22 @@ def _outputs(p, f_hid, f_out):
     for o in range(N_OUTPUTS):
         acc = 0.0
         for j in range(N_HIDDEN):
-            acc += p[186 + j * N_OUTPUTS + o] * f_hid[j]
-        f_out[o] = _sigmoid(acc + p[241])
+            acc += p[W_OUT_START + j * N_OUTPUTS + o] * f_hid[j]
+        f_out[o] = _sigmoid(acc + p[BIAS_OUTPUT])
 
 
 @njit_serial
-def run_trial(p, world, x, y, heading, noise_seed, noise_channel, noise_amplitude, centres, d_ref, max_steps, s_max, track, step_s,
-              radius, h_reward, t_norm, eta, lam, stop_at_penultimate, perception,
-              texels, road_table, ground_table, texel_m, kx, ky, kw, kcell, level_start, sky_tab, result, trace):
-    """One robot, one environment whose map is ``world``. ``p``: decoded parameters (243,) in genome layout.
-    Writes ``result`` = (fitness, steps, left_road, tiles_reached, last_tile, distance_ratio,
-    wheel_sum, nonfinite, x, y, heading) and, if ``trace`` has rows, one row per step."""
+def run_trial(p, e, envs, trial, maps, tables, result, trace):
+    """One robot in environment ``e`` of the :class:`EnvironmentTables` ``envs``, under the
+    :class:`TrialScalars` ``trial``, seeing through the world maps and sensor tables.
+    ``p``: decoded parameters (243,) in genome layout. Writes ``result`` (the ``RESULT_SLOTS``)
+    and, if ``trace`` has rows, one row per step (the ``TRACE_COLUMNS``)."""
     record = trace.shape[0] > 0
+    world = envs.world_of_env[e]
+    x, y, heading = envs.starts[e, 0], envs.starts[e, 1], envs.starts[e, 2]
+    noise_seed, noise_channel = envs.noise_seeds[e], envs.noise_channels[e]
+    centres = envs.centres[envs.tile_start[e] : envs.tile_start[e + 1]]
+    s_max, step_s = trial.s_max, trial.step_s
     hidden = np.zeros(N_HIDDEN)
     f_hid = np.empty(N_HIDDEN)
     f_in = np.empty(N_INPUTS)
@@ -146,106 +206,99 @@ def run_trial(p, world, x, y, heading, noise_seed, noise_channel, noise_amplitud
     raw = np.empty((N_INPUTS, 3))
     _hidden_rates(p, hidden, f_hid)  # f_hid always holds the rates of the current hidden state
     _outputs(p, f_hid, f_out)
-    mix_sum = f_out[4] + f_out[5] + f_out[6]
-    alpha, beta, gamma = f_out[4] / mix_sum, f_out[5] / mix_sum, f_out[6] / mix_sum
-    if perception == 1:
+    mix_sum = f_out[OUT_ALPHA] + f_out[OUT_BETA] + f_out[OUT_GAMMA]
+    alpha, beta, gamma = f_out[OUT_ALPHA] / mix_sum, f_out[OUT_BETA] / mix_sum, f_out[OUT_GAMMA] / mix_sum
+    if trial.perception == GREY:
         alpha, beta, gamma = 1.0 / 3.0, 1.0 / 3.0, 1.0 / 3.0
     x0, y0 = x, y
-    radius2 = radius * radius
+    radius2 = trial.radius * trial.radius
     penultimate = centres.shape[0] - 2
-    gain = p[242]
+    gain = p[GAIN]
     wheel_sum = 0.0
     steps = 0
     left_road = False
     nonfinite = False
     tile = 0
     reached = 0
-    for t in range(max_steps):
-        sense_one(texels, road_table, ground_table, world, x, y, heading, kx, ky, kw, kcell, level_start, texel_m, sky_tab, raw)
+    for t in range(trial.max_steps):
+        sense_one(maps, tables, world, x, y, heading, raw)
         if noise_channel >= 0:
             base = np.uint64(t) * np.uint64(N_INPUTS)
             for c in range(N_INPUTS):
-                raw[c, noise_channel] = noise_channel_value_jit(uniform_at(noise_seed, base + np.uint64(c)), noise_amplitude)
+                raw[c, noise_channel] = noise_channel_value_jit(uniform_at(noise_seed, base + np.uint64(c)), trial.noise_amplitude)
         for c in range(N_INPUTS):
             value = alpha * raw[c, 0] + beta * raw[c, 1] + gamma * raw[c, 2]
-            f_in[c] = _sigmoid(gain * value + p[240])
+            f_in[c] = _sigmoid(gain * value + p[BIAS_INPUT])
             if record:
-                trace[t, 11 + c] = value
+                trace[t, TRACE_SENSOR + c] = value
         for k in range(N_HIDDEN):
             drive = 0.0
             for i in range(N_INPUTS):
-                drive += p[i * N_HIDDEN + k] * f_in[i]
+                drive += p[W_IN_START + i * N_HIDDEN + k] * f_in[i]
             for j in range(N_HIDDEN):
-                drive += p[150 + j * N_HIDDEN + k] * f_hid[j]
-            hidden[k] += step_s / p[228 + k] * (drive - hidden[k])
+                drive += p[W_HH_START + j * N_HIDDEN + k] * f_hid[j]
+            hidden[k] += step_s / p[TAU_START + k] * (drive - hidden[k])
         _hidden_rates(p, hidden, f_hid)
         _outputs(p, f_hid, f_out)
-        s_left = (f_out[1] - f_out[0]) * s_max
-        s_right = (f_out[3] - f_out[2]) * s_max
-        mix_sum = f_out[4] + f_out[5] + f_out[6]
+        s_left = (f_out[LEFT_PLUS] - f_out[LEFT_MINUS]) * s_max
+        s_right = (f_out[RIGHT_PLUS] - f_out[RIGHT_MINUS]) * s_max
+        mix_sum = f_out[OUT_ALPHA] + f_out[OUT_BETA] + f_out[OUT_GAMMA]
         if not (math.isfinite(s_left) and math.isfinite(s_right) and math.isfinite(mix_sum) and mix_sum > 0.0):
             nonfinite = True
             steps = t + 1
             break
         if record:
-            trace[t, 4] = s_left
-            trace[t, 5] = s_right
-            trace[t, 6] = alpha
-            trace[t, 7] = beta
-            trace[t, 8] = gamma
-        if perception == 0:
-            alpha, beta, gamma = f_out[4] / mix_sum, f_out[5] / mix_sum, f_out[6] / mix_sum
+            trace[t, TRACE_S_LEFT] = s_left
+            trace[t, TRACE_S_RIGHT] = s_right
+            trace[t, TRACE_ALPHA] = alpha
+            trace[t, TRACE_BETA] = beta
+            trace[t, TRACE_GAMMA] = gamma
+        if trial.perception == DYNAMIC:
+            alpha, beta, gamma = f_out[OUT_ALPHA] / mix_sum, f_out[OUT_BETA] / mix_sum, f_out[OUT_GAMMA] / mix_sum
         wheel_sum += wheel_term_jit(s_left, s_right, s_max)
-        x, y, heading = differential_drive_jit(x, y, heading, s_left, s_right, track, step_s)
+        x, y, heading = differential_drive_jit(x, y, heading, s_left, s_right, trial.track, step_s)
         steps = t + 1
         now = _tile_at(x, y, centres, radius2)
         if record:
-            trace[t, 0] = t
-            trace[t, 1] = x
-            trace[t, 2] = y
-            trace[t, 3] = heading
-            trace[t, 9] = 1.0 if now >= 0 else 0.0
-            trace[t, 10] = now
+            trace[t, TRACE_T] = t
+            trace[t, TRACE_X] = x
+            trace[t, TRACE_Y] = y
+            trace[t, TRACE_HEADING] = heading
+            trace[t, TRACE_ON_ROAD] = 1.0 if now >= 0 else 0.0
+            trace[t, TRACE_TILE] = now
         if now < 0:
             left_road = True
             break
         tile = now
         reached = max(reached, now)
-        if stop_at_penultimate and reached >= penultimate:
+        if trial.stop_at_penultimate and reached >= penultimate:
             break
-    ratio = math.hypot(x - x0, y - y0) / d_ref
+    ratio = math.hypot(x - x0, y - y0) / envs.d_ref[e]
     if nonfinite:
         fitness = NONFINITE_TRIAL_FITNESS
     else:
-        fitness = trial_fitness_jit(wheel_sum, ratio, tile == 0, left_road, h_reward, t_norm, eta, lam)
-    result[0] = fitness
-    result[1] = steps
-    result[2] = 1.0 if left_road else 0.0
-    result[3] = reached
-    result[4] = tile
-    result[5] = ratio
-    result[6] = wheel_sum
-    result[7] = 1.0 if nonfinite else 0.0
-    result[8] = x
-    result[9] = y
-    result[10] = heading
+        fitness = trial_fitness_jit(wheel_sum, ratio, tile == 0, left_road, trial.h_reward, trial.t_norm, trial.eta, trial.lam)
+    result[R_FITNESS] = fitness
+    result[R_STEPS] = steps
+    result[R_LEFT_ROAD] = 1.0 if left_road else 0.0
+    result[R_TILES_REACHED] = reached
+    result[R_LAST_TILE] = tile
+    result[R_DISTANCE_RATIO] = ratio
+    result[R_WHEEL_SUM] = wheel_sum
+    result[R_NONFINITE] = 1.0 if nonfinite else 0.0
+    result[R_X] = x
+    result[R_Y] = y
+    result[R_HEADING] = heading
 
 
 @njit_parallel
-def _run_trials(params, genome_of, env_of, starts, noise_seeds, noise_channels, noise_amplitude, centres_all, tile_start, d_ref,
-                max_steps, s_max, track, step_s, radius, h_reward, t_norm, eta, lam, stop_at_penultimate, perception,
-                texels, road_table, ground_table, texel_m, kx, ky, kw, kcell, level_start, sky_tabs, sky_of_world, world_of_env, results, traces):
-    n = genome_of.shape[0]
+def _run_trials(params, genome_of, env_of, envs, trial, maps, tables, results, traces):
+    """Trial i: genome ``genome_of[i]`` (a row of ``params``) in environment ``env_of[i]``,
+    writing ``results[i]`` and, if ``traces`` has rows, ``traces[i]``."""
     record = traces.shape[0] > 0
-    for i in numba.prange(n):
-        e = env_of[i]
+    for i in numba.prange(genome_of.shape[0]):
         trace = traces[i] if record else traces[0:0, 0]
-        w = world_of_env[e]
-        run_trial(params[genome_of[i]], w, starts[e, 0], starts[e, 1], starts[e, 2], noise_seeds[e], noise_channels[e], noise_amplitude,
-                  centres_all[tile_start[e] : tile_start[e + 1]], d_ref[e], max_steps, s_max, track, step_s, radius,
-                  h_reward, t_norm, eta, lam, stop_at_penultimate, perception,
-                  texels, road_table, ground_table, texel_m[w], kx, ky, kw, kcell, level_start, sky_tabs[sky_of_world[w]],
-                  results[i], trace)
+        run_trial(params[genome_of[i]], env_of[i], envs, trial, maps, tables, results[i], trace)
 
 
 class TrialEngine:
@@ -277,14 +330,18 @@ class TrialEngine:
         maps = build_sensor_maps(worlds, camera, settings.sensor_preset, map_buffer)
         self.sensor = FastSensor(maps, [scene.sky for scene, _ in worlds], camera, settings.sensor_preset)
         roads = [env.road for env in self.environments]
-        self._centres = np.concatenate([r.centres for r in roads])
-        self._tile_start = np.concatenate([[0], np.cumsum([r.n_tiles for r in roads])]).astype(np.int64)
-        self._starts = np.array([[r.centres[0, 0], r.centres[0, 1], env.start_heading] for r, env in zip(roads, self.environments)])
-        self._d_ref = np.array([np.hypot(*(r.centres[-1] - r.centres[0])) for r in roads])
-        if np.any(self._d_ref <= 0):
+        d_ref = np.array([np.hypot(*(r.centres[-1] - r.centres[0])) for r in roads])
+        if np.any(d_ref <= 0):
             raise ValueError("every road's last tile must lie away from its first (D_r > 0)")
-        self._noise_seeds = np.array([env.noise_seed for env in self.environments], dtype=np.uint64)
-        self._noise_channels = np.array([env.scene.noise_channel for env in self.environments], dtype=np.int64)
+        self._tables = EnvironmentTables(
+            starts=np.array([[r.centres[0, 0], r.centres[0, 1], env.start_heading] for r, env in zip(roads, self.environments)]),
+            noise_seeds=np.array([env.noise_seed for env in self.environments], dtype=np.uint64),
+            noise_channels=np.array([env.scene.noise_channel for env in self.environments], dtype=np.int64),
+            centres=np.concatenate([r.centres for r in roads]),
+            tile_start=np.concatenate([[0], np.cumsum([r.n_tiles for r in roads])]).astype(np.int64),
+            d_ref=d_ref,
+            world_of_env=self._world_of_env,
+        )
 
     @property
     def n_environments(self) -> int:
@@ -307,24 +364,14 @@ class TrialEngine:
         steps = s.max_steps if max_steps is None else int(max_steps)
         params = decode_batch(genomes, s.genes)
         n = genome_of.size
-        results = np.empty((n, 11))
+        results = np.empty((n, N_RESULTS))
         traces = np.full((n, steps, len(TRACE_COLUMNS)), np.nan) if trace else np.empty((0, 0, len(TRACE_COLUMNS)))
-        g = self.sensor.geometry
-        m = self.sensor.maps
-        f = s.fitness
         with numba.parallel_chunksize(1):  # trials end at different times: hand them out one by one
-            _run_trials(
-                params, np.ascontiguousarray(genome_of, np.int64), np.ascontiguousarray(env_of, np.int64), self._starts,
-                self._noise_seeds, self._noise_channels, float(s.noise_amplitude), self._centres, self._tile_start, self._d_ref,
-                steps, s.robot.max_wheel_speed_mm_s, s.robot.track_m, s.robot.step_s, s.on_road_radius_m,
-                f.distance_reward, float(f.normaliser_steps), f.first_tile_factor, f.stayed_on_road_factor, s.stop_at_penultimate,
-                PERCEPTION_MODES[s.perception],
-                m.texels, m.road_table, m.ground_table, m.texel_m, g.kernel_x, g.kernel_y, g.kernel_weight, g.kernel_cell, g.level_start,
-                self.sensor.sky_tables, self.sensor.sky_of_world, self._world_of_env, results, traces,
-            )
+            _run_trials(params, np.ascontiguousarray(genome_of, np.int64), np.ascontiguousarray(env_of, np.int64), self._tables,
+                        TrialScalars.of(s, steps), self.sensor.maps, self.sensor.tables, results, traces)
         return dict(
-            fitness=results[:, 0], steps=results[:, 1].astype(np.int64), left_road=results[:, 2] > 0,
-            tiles_reached=results[:, 3].astype(np.int64), last_tile=results[:, 4].astype(np.int64),
-            distance_ratio=results[:, 5], wheel_sum=results[:, 6], nonfinite=results[:, 7] > 0,
-            final_pose=results[:, 8:11], trace=traces if trace else None,
+            fitness=results[:, R_FITNESS], steps=results[:, R_STEPS].astype(np.int64), left_road=results[:, R_LEFT_ROAD] > 0,
+            tiles_reached=results[:, R_TILES_REACHED].astype(np.int64), last_tile=results[:, R_LAST_TILE].astype(np.int64),
+            distance_ratio=results[:, R_DISTANCE_RATIO], wheel_sum=results[:, R_WHEEL_SUM], nonfinite=results[:, R_NONFINITE] > 0,
+            final_pose=results[:, R_X : R_HEADING + 1], trace=traces if trace else None,
         )

@@ -13,8 +13,8 @@ in which the Numba engine takes them.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from functools import lru_cache
+from typing import NamedTuple
 
 import numba
 import numpy as np
@@ -31,9 +31,10 @@ N_LEVELS = 8
 """Mip levels 0..7; level 7 texels are one ground period wide (its mean)."""
 
 
-@dataclass(frozen=True)
-class WorldMaps:
-    """Mip-mapped colour maps of ``n`` worlds packed for the Numba kernels.
+class WorldMaps(NamedTuple):
+    """Mip-mapped colour maps of ``n`` worlds packed for the Numba kernels, which take the
+    bundle whole (a module-level ``NamedTuple``: Numba reads its fields by name and caches
+    the compiled kernels on disk across processes).
 
     ``road_table[e, L] = (offset, rows, cols, row0, col0)`` places world e's road map at level L
     in ``texels`` (row-major RGB); ``ground_table[e, L] = (offset, side)`` its periodic ground.
