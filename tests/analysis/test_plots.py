@@ -7,6 +7,7 @@ from PIL import Image
 from roadevo.analysis import plots
 from roadevo.cli.main import main
 from roadevo.config import config_from_dict
+from roadevo.evaluation import postevaluation as pe
 from roadevo.evaluation.agents import load_agent
 from roadevo.evolution.run import evolve, read_generations
 
@@ -84,7 +85,6 @@ def test_full_trajectory_sheet_through_the_command(runs, tmp_path):
 
 
 def test_test1_shapes_match_the_postevaluation_suite():
-    pe = pytest.importorskip("roadevo.evaluation.postevaluation")
     shapes, max_steps = plots.test1_shapes()
     trials = pe.test1_suite()
     assert max_steps == pe.POSTEVAL_MAX_STEPS

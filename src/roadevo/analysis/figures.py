@@ -14,6 +14,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.colors import to_rgb
 from matplotlib.figure import Figure
 
+from roadevo.analysis.style import CHANNEL_COLOURS
 from roadevo.analysis.tables import FIGURE4_FACTORS
 from roadevo.errors import OutputError
 
@@ -97,7 +98,6 @@ def figure6(data: list[dict], path: str | Path) -> None:
 
 
 CHANNEL_NAMES = ("α (red)", "β (green)", "γ (blue)")
-CHANNEL_RGB = ("#e53935", "#43a047", "#1e88e5")
 
 
 def colour_over_time_figure(label: str, strategies: list, path: str | Path, step_s: float = 0.2) -> None:
@@ -111,7 +111,7 @@ def colour_over_time_figure(label: str, strategies: list, path: str | Path, step
         t = np.arange(last) * step_s
         for ch in range(3):
             noise = ch == s.noise_channel
-            ax.plot(t, w[:last, ch], color=CHANNEL_RGB[ch], lw=2.2 if not noise else 1.2, ls=":" if noise else "-",
+            ax.plot(t, w[:last, ch], color=CHANNEL_COLOURS[ch], lw=2.2 if not noise else 1.2, ls=":" if noise else "-",
                     label=CHANNEL_NAMES[ch] + (" = noise" if noise else ""))
         ax.set_title(f"scene {s.scene}: noise weight {s.noise_weight:.2f}, success {s.success_pct:.0f} %\n"
                      f"mix settles after {s.settle_step_median:g} steps (median of {s.trials})", fontsize=9)

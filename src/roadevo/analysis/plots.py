@@ -18,30 +18,22 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from dataclasses import replace as dc_replace
 from pathlib import Path
 
 import numpy as np
 
+from roadevo.analysis.style import CHANNEL_COLOURS, SCENE_COLOURS
 from roadevo.errors import OutputError, RunDirError
+from roadevo.evaluation import postevaluation as pe
 from roadevo.evaluation.agents import Agent, load_agent, run_config, run_label
+from roadevo.evaluation.replay import make_road, make_scene, replay
 from roadevo.evolution.engine import TRACE_COLUMNS, Environment, TrialEngine
-from roadevo.scene.road import Road, bend_road, random_road, straight_road
+from roadevo.evolution.run import read_generations, trial_settings
+from roadevo.scene.road import Road
 from roadevo.scene.scenes import CHANNELS, colour_scene
 
 COL = {name: i for i, name in enumerate(TRACE_COLUMNS)}
-CHANNEL_COLOURS = ("#e53935", "#43a047", "#1e88e5")
-SCENE_COLOURS = {1: "#d81b60", 2: "#1e88e5", 3: "#fb8c00"}
 PLOT_KINDS = ("fitness", "colour", "trajectories")
-
-# Test I, used when roadevo.evaluation.postevaluation is not importable (same definition as the paper's)
-_TILES = 28
-_BOUNDS = (20.0, 30.0, 40.0, 50.0)
-_ANGLES = (20.0, 30.0, 40.0)
-_HEADINGS = (-45.0, -22.5, 0.0, 22.5, 45.0)
-_MAX_STEPS = 1000
-_SUITE_SEED = 2013
-
 
 def _save(fig, path: str | Path, dpi: int = 120) -> Path:
     from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -63,8 +55,6 @@ def fitness_curves_figure(run_dirs: list[str | Path], path: str | Path) -> Path:
     from matplotlib.figure import Figure
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
-
-    from roadevo.evolution.run import read_generations
 
     fig = Figure(figsize=(9.0, 5.0), layout="constrained")
     ax = fig.subplots()
@@ -99,8 +89,6 @@ def fitness_curves_figure(run_dirs: list[str | Path], path: str | Path) -> Path:
 
 def best_agent(run_dirs: list[str | Path]) -> Agent:
     """The fittest generation's best individual of the run with the highest best fitness."""
-    from roadevo.evolution.run import read_generations
-
     best, best_fit = None, -math.inf
     for d in run_dirs:
         rows = read_generations(d)
@@ -117,9 +105,6 @@ def colour_weights_figure(agent: Agent, path: str | Path, road_seed: int = 0, he
     """α, β, γ over the trial ``roadevo replay AGENT --scene S --road-seed R --heading H`` runs, for
     each scene, and their means per scene: which channels the agent looks at where."""
     from matplotlib.figure import Figure
-
-    from roadevo.evaluation.replay import make_road, make_scene, replay
-    from roadevo.evolution.run import trial_settings
 
     cfg = run_config(agent)
     settings = trial_settings(cfg)
@@ -179,29 +164,17 @@ class Shape:
 
 
 def test1_shapes() -> tuple[list[Shape], int]:
-    """The 15 road shapes of Test I with their trials, and the steps per trial. Uses the
-    post-evaluation suite (same roads and noise seeds as ``roadevo test1``) when available."""
-    try:
-        from roadevo.evaluation import postevaluation as pe
-
-        trials = pe.test1_suite()
-        max_steps = pe.POSTEVAL_MAX_STEPS
-        shapes: dict[int, Shape] = {}
-        for tr in trials:
-            key = id(tr.road)
-            if key not in shapes:
-                side = tr.first[:1].upper()
-                name = {"random": f"random ±{tr.bound_or_angle:g}° {side}", "bend": f"bend {tr.bound_or_angle:g}° {side}"}.get(tr.road_kind, "straight")
-                shapes[key] = Shape(name, tr.road, [])
-            shapes[key].environments.append((tr.scene, tr.heading_deg, tr.noise_seed))
-        return list(shapes.values()), max_steps
-    except ImportError:  # pragma: no cover - the suite module is part of the package
-        rng = np.random.default_rng(np.random.SeedSequence([_SUITE_SEED, 1, 0x7E57]))
-        noise = np.random.default_rng(np.random.SeedSequence([_SUITE_SEED, 3, 0x7E57]))
-        roads = [(f"random ±{b:g}° {s[0].upper()}", random_road(rng, _TILES, b, s)) for b in _BOUNDS for s in ("left", "right")]
-        roads += [(f"bend {a:g}° {s[0].upper()}", bend_road(a, _TILES, s)) for a in _ANGLES for s in ("left", "right")]
-        roads.append(("straight", straight_road(_TILES)))
-        return [Shape(n, r, [(s, h, int(noise.integers(0, 2**63 - 1))) for s in (1, 2, 3) for h in _HEADINGS]) for n, r in roads], _MAX_STEPS
+    """The 15 road shapes of Test I with their trials, and the steps per trial: the
+    post-evaluation suite (same roads and noise seeds as ``roadevo test1``)."""
+    shapes: dict[int, Shape] = {}
+    for tr in pe.test1_suite():
+        key = id(tr.road)
+        if key not in shapes:
+            side = tr.first[:1].upper()
+            name = {"random": f"random ±{tr.bound_or_angle:g}° {side}", "bend": f"bend {tr.bound_or_angle:g}° {side}"}.get(tr.road_kind, "straight")
+            shapes[key] = Shape(name, tr.road, [])
+        shapes[key].environments.append((tr.scene, tr.heading_deg, tr.noise_seed))
+    return list(shapes.values()), pe.POSTEVAL_MAX_STEPS
 
 
 def test1_traces(agent: Agent, progress: bool = False) -> tuple[list[Shape], list[list[np.ndarray]], list[dict]]:
@@ -209,16 +182,9 @@ def test1_traces(agent: Agent, progress: bool = False) -> tuple[list[Shape], lis
     (shapes, traces per shape and trial, outcome dicts per shape and trial)."""
     from tqdm import tqdm
 
-    from roadevo.evolution.run import trial_settings
-
     cfg = run_config(agent)
-    shapes, max_steps = test1_shapes()
-    try:
-        from roadevo.evaluation.postevaluation import postevaluation_settings
-
-        settings = postevaluation_settings(cfg)
-    except ImportError:  # pragma: no cover
-        settings = dc_replace(trial_settings(cfg), max_steps=max_steps, stop_at_penultimate=True)
+    shapes, _ = test1_shapes()
+    settings = pe.postevaluation_settings(cfg)
     traces, outcomes = [], []
     for shape in tqdm(shapes, desc="Test I trajectories", unit="road", disable=not progress, leave=False):
         envs = [Environment(colour_scene(s, cfg.environments.texture_seed), shape.road,
@@ -286,7 +252,7 @@ def trajectories_figure(agent: Agent, path: str | Path, progress: bool = False) 
                 Line2D([], [], color="#00c853", lw=1.2, label="start tile"), Line2D([], [], color="#ff1744", lw=1.2, label="penultimate tile")]
     fig.legend(handles=handles, loc="outside lower center", ncol=len(handles), fontsize=8, frameon=False)
     fig.suptitle(f"Test I trajectories of agent {agent.label}: {total}/{n_trials} trials succeed "
-                 f"(3 colour scenes × start headings {', '.join(f'{h:g}°' for h in _HEADINGS)} per road)", fontsize=11)
+                 f"(3 colour scenes × start headings {', '.join(f'{h:g}°' for h in pe.TEST1_HEADINGS)} per road)", fontsize=11)
     return _save(fig, path, dpi=100)
 
 

@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from roadevo.camera.camera import Camera
+from roadevo.errors import TextureError
 from roadevo.evolution.engine import TRACE_COLUMNS, Environment, TrialEngine, TrialSettings
 from roadevo.scene.road import Road, load_road, random_road
 from roadevo.scene.scenes import Scene, colour_scene, texture_scene
@@ -18,8 +19,6 @@ from roadevo.scene.scenes import Scene, colour_scene, texture_scene
 def make_scene(scene: int | None = None, road_texture: str | None = None, ground_texture: str | None = None, texture_seed: int = 0) -> Scene:
     if road_texture or ground_texture:
         if not (road_texture and ground_texture):
-            from roadevo.errors import TextureError
-
             raise TextureError("give both --road-texture and --ground-texture (or --scene)")
         return texture_scene(road_texture, ground_texture, texture_seed)
     return colour_scene(1 if scene is None else scene, texture_seed)
