@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from roadevo.analysis.style import LEFT_ROAD_COLOUR, START_TILE_COLOUR, TRAIL_COLOUR
 from roadevo.scene.road import ON_ROAD_RADIUS_M, Road
 from roadevo.scene.scenes import Scene
 from roadevo.scene.world_map import N_LEVELS, build_world_maps
@@ -52,7 +53,7 @@ def topdown_image(scene: Scene, road: Road, margin_m: float = 1.0, max_px: int =
     return TopDown(np.ascontiguousarray(rgb), extent, texel)
 
 
-def _tile_outline(road: Road, k: int) -> np.ndarray:
+def tile_outline(road: Road, k: int) -> np.ndarray:
     """Corners (5, 2) of tile k, closed."""
     half = 0.5 * road.tile_size
     c, s = math.cos(road.headings[k]), math.sin(road.headings[k])
@@ -72,14 +73,14 @@ def draw_topdown(ax, scene: Scene, road: Road, annotate: bool = False, pose=None
         for k, (x, y) in enumerate(road.centres):
             ax.add_patch(Circle((x, y), ON_ROAD_RADIUS_M, fill=False, lw=0.6, ec="white", alpha=0.8,
                                 label=f"on-road circles (r = {ON_ROAD_RADIUS_M:.2f} m)" if k == 0 else None))
-        for k, colour, label in ((0, "#00c853", "start tile"), (road.n_tiles - 2, "#ff1744", "penultimate tile")):
-            outline = _tile_outline(road, k)
+        for k, colour, label in ((0, START_TILE_COLOUR, "start tile"), (road.n_tiles - 2, LEFT_ROAD_COLOUR, "penultimate tile")):
+            outline = tile_outline(road, k)
             ax.plot(outline[:, 0], outline[:, 1], color=colour, lw=1.5, label=label)
     if pose is not None:
         x, y, heading = pose
-        ax.add_patch(Circle((x, y), 0.30, fill=False, lw=1.2, ec="#ffd600", label="robot"))
+        ax.add_patch(Circle((x, y), 0.30, fill=False, lw=1.2, ec=TRAIL_COLOUR, label="robot"))
         ax.add_patch(FancyArrow(x, y, 0.5 * math.cos(heading), 0.5 * math.sin(heading), width=0.05,
-                                head_width=0.18, length_includes_head=True, color="#ffd600"))
+                                head_width=0.18, length_includes_head=True, color=TRAIL_COLOUR))
     if annotate or pose is not None:
         ax.legend(loc="upper left", fontsize=7, framealpha=0.8)
     ax.set_xlim(img.extent[0], img.extent[1])
