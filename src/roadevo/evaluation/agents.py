@@ -8,8 +8,10 @@ from pathlib import Path
 
 import numpy as np
 
+from roadevo.config import ExperimentConfig, load_config
 from roadevo.controller.ctrnn import N_GENES
 from roadevo.errors import GenomeError, RunDirError
+from roadevo.evolution.run import BEST_GENOMES_FILE, CONFIG_FILE, load_best_genomes, read_generations
 
 
 @dataclass(frozen=True)
@@ -67,8 +69,6 @@ def load_agent(spec: str | Path, generation: int | None = None) -> Agent:
     """A run directory (best of ``generation``, default the fittest generation) or a genome file."""
     p = Path(spec)
     if p.is_dir():
-        from roadevo.evolution.run import load_best_genomes, read_generations
-
         genomes = load_best_genomes(p)
         if generation is None:
             rows = read_generations(p)
@@ -76,7 +76,7 @@ def load_agent(spec: str | Path, generation: int | None = None) -> Agent:
             generation = int(np.nanargmax(best)) if best.size else 0
         if not 0 <= generation < genomes.shape[0]:
             raise RunDirError(f"{p}: generation {generation} not in the run (0..{genomes.shape[0] - 1})")
-        return Agent(validate_genome(genomes[generation], f"{p}/best_genomes.npy[{generation}]"), f"{run_label(p)}-{generation}", p, generation)
+        return Agent(validate_genome(genomes[generation], f"{p / BEST_GENOMES_FILE}[{generation}]"), f"{run_label(p)}-{generation}", p, generation)
     if generation is not None:
         raise GenomeError(f"{p}: --generation needs a run directory, not a genome file")
     return Agent(load_genome_file(p), p.stem)
@@ -84,8 +84,6 @@ def load_agent(spec: str | Path, generation: int | None = None) -> Agent:
 
 def run_config(agent: Agent):
     """The config of the run an agent came from (defaults for genome files)."""
-    from roadevo.config import ExperimentConfig, load_config
-
-    if agent.run_dir is not None and (agent.run_dir / "config.toml").exists():
-        return load_config(agent.run_dir / "config.toml")
+    if agent.run_dir is not None and (agent.run_dir / CONFIG_FILE).exists():
+        return load_config(agent.run_dir / CONFIG_FILE)
     return ExperimentConfig()
