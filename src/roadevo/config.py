@@ -16,12 +16,15 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from roadevo.camera.camera import Camera
+from roadevo.camera.sensor import PRESETS
 from roadevo.controller.ctrnn import LEGACY_GENE_KEYS, GeneRanges
 from roadevo.errors import ConfigError
+from roadevo.evolution.engine import PERCEPTION_MODES
 from roadevo.evolution.fitness import FitnessParams
 from roadevo.evolution.ga import SELECTION_SCHEMES, GAParams
 from roadevo.optim import OPTIMIZER_NAMES, OptimizerConfig
 from roadevo.robot.kinematics import RobotParams
+from roadevo.scene.road import ON_ROAD_RADIUS_M
 
 
 @dataclass(frozen=True)
@@ -48,7 +51,7 @@ class TrialConfig:
 
     max_steps: int = 180
     """Steps of 0.2 s before a trial ends (paper: 180 = 36 s)."""
-    on_road_radius_m: float = 0.60
+    on_road_radius_m: float = ON_ROAD_RADIUS_M
     """Radius of the circles approximating the tiles in the on-road check."""
     perception: str = "dynamic"
     """Colour perception: 'dynamic' (α, β, γ from the network every step, the paper),
@@ -136,8 +139,8 @@ RANGES: dict[str, tuple[float, float]] = {
     "optimizer.snes.sigma_learning_rate": (0.0, 100.0),
 }
 CHOICES: dict[str, tuple] = {
-    "trial.perception": ("dynamic", "grey", "fixed"),
-    "trial.sensor_preset": ("precise", "standard", "fast"),
+    "trial.perception": tuple(PERCEPTION_MODES),
+    "trial.sensor_preset": tuple(PRESETS),
     "ga.selection": SELECTION_SCHEMES,
     "optimizer.name": OPTIMIZER_NAMES,
     "optimizer.cma_es.start": ("uniform", "centre"),

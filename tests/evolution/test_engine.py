@@ -142,15 +142,15 @@ def test_milder_noise_reading_matches_oracle_and_narrows_the_draws(six_environme
 
 
 def test_owners_of_the_choices_and_the_radius():
-    """config.py still spells out the perceptions, sensor presets and on-road radius: they must
-    stay the owners' (the engine's modes, the sensor's presets, the road's radius)."""
+    """config.py takes the perceptions, sensor presets and on-road radius from their owners
+    (the engine's modes, the sensor's presets, the road's radius), in the owners' order."""
     from roadevo.camera.sensor import PRESETS
     from roadevo.config import CHOICES, TrialConfig
     from roadevo.evolution.engine import PERCEPTION_MODES
     from roadevo.scene.road import ON_ROAD_RADIUS_M
 
     assert CHOICES["trial.perception"] == tuple(PERCEPTION_MODES)
-    assert set(CHOICES["trial.sensor_preset"]) == set(PRESETS)
+    assert CHOICES["trial.sensor_preset"] == tuple(PRESETS)
     assert TrialConfig().on_road_radius_m == ON_ROAD_RADIUS_M == TrialSettings().on_road_radius_m
 
 
