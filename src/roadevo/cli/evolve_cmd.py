@@ -7,6 +7,7 @@ from pathlib import Path
 
 from roadevo.cli.campaign_cmd import add_backend_arguments, backend_from_args
 from roadevo.config import ExperimentConfig, config_from_dict, config_to_dict, load_config
+from roadevo.evolution.run import run_dir_name
 
 
 def register(sub) -> None:
@@ -79,7 +80,7 @@ def run(args) -> int:
             import numba
 
             numba.set_num_threads(min(backend.threads, numba.config.NUMBA_NUM_THREADS))
-        out = args.out or Path("runs") / f"seed-{cfg.seed}"
+        out = args.out or Path("runs") / run_dir_name(cfg.seed)
         _evolve_one(None if args.resume else cfg, out, args.resume, args.quiet, generations=args.generations)
         return 0
     from roadevo.evaluation.multirun import evolve_many

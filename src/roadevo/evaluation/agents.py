@@ -11,7 +11,7 @@ import numpy as np
 from roadevo.config import ExperimentConfig, load_config
 from roadevo.controller.ctrnn import N_GENES
 from roadevo.errors import GenomeError, RunDirError
-from roadevo.evolution.run import BEST_GENOMES_FILE, CONFIG_FILE, load_best_genomes, read_generations
+from roadevo.evolution.run import BEST_GENOMES_FILE, CONFIG_FILE, RUN_DIR_PREFIX, load_best_genomes, read_generations
 
 
 @dataclass(frozen=True)
@@ -62,7 +62,7 @@ def load_genome_file(path: str | Path) -> np.ndarray:
 def run_label(run_dir: Path) -> str:
     """Short run name for tables: the directory name, without a 'seed-' prefix."""
     name = run_dir.name
-    return name[5:] if name.startswith("seed-") else name
+    return name.removeprefix(RUN_DIR_PREFIX)
 
 
 def load_agent(spec: str | Path, generation: int | None = None) -> Agent:

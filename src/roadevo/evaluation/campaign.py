@@ -24,6 +24,7 @@ from roadevo.errors import CampaignError, ConfigError, OutputError
 from roadevo.evaluation.multirun import Backend, PlannedRun, RunSummary, execute_runs
 from roadevo.evaluation.outcomes import BLIND_DRIVER_CEILING, ESCAPE_WINDOW, FOLLOWER_FITNESS, run_outcome as records_outcome
 from roadevo.evaluation.outcomes import wilson_interval
+from roadevo.evolution.run import run_dir_name
 
 SPEC_FILE = "campaign.toml"
 """The resolved spec, saved in the campaign directory when it starts."""
@@ -224,7 +225,7 @@ def claim_directory(spec: CampaignSpec, out: Path) -> None:
 
 
 def run_dir(out: Path, variant: str, seed: int) -> Path:
-    return out / variant / f"seed-{seed}"
+    return out / variant / run_dir_name(seed)
 
 
 def post_done(run: Path, post: PostSteps) -> bool:
@@ -243,7 +244,7 @@ def campaign_plan(spec: CampaignSpec, out: Path) -> tuple[list[PlannedRun], set[
         for seed in spec.seeds:
             d = run_dir(out, variant, seed)
             cfg = config_to_dict(spec.run_config(variant, seed))
-            run = PlannedRun(len(plan), f"{variant}/seed-{seed}", seed, d, cfg, post)
+            run = PlannedRun(len(plan), f"{variant}/{run_dir_name(seed)}", seed, d, cfg, post)
             rows = (d / GENERATIONS_FILE).read_text().count("\n") - 1 if (d / GENERATIONS_FILE).exists() else 0
             done.append(max(rows, 0))
             if rows == cfg["generations"] and (d / CHECKPOINT_FILE).exists() and post_done(d, spec.post):
@@ -387,7 +388,7 @@ def variant_aggregate(variant: str, rows: list[dict]) -> dict:
         top = max(tested, key=lambda r: (r["test1_success_pct"], -r["seed"]))
         lo, hi = wilson_interval(top["test1_successes"], top["test1_trials"])
         m, mlo, mhi = mean_interval([r["test1_success_pct"] for r in tested])
-        out.update({"best_test1_run": f"{variant}/seed-{top['seed']}", "best_test1_agent": top["test1_agent"],
+        out.update({"best_test1_run": f"{variant}/{run_dir_name(top['seed'])}", "best_test1_agent": top["test1_agent"],
                     "best_test1_pct": top["test1_success_pct"], "best_test1_lo": 100 * lo, "best_test1_hi": 100 * hi,
                     "mean_best_test1_pct": m, "mean_best_test1_lo": mlo, "mean_best_test1_hi": mhi})
     else:

@@ -355,7 +355,7 @@ def _run_plan(cfg: ExperimentConfig, out_root: Path, n_runs: int, resume: bool) 
     when not resuming."""
     from roadevo.config import config_from_dict, config_to_dict
     from roadevo.errors import ConfigError, RunDirError
-    from roadevo.evolution.run import CHECKPOINT_FILE, CHECKPOINT_PREV_FILE, CONFIG_FILE
+    from roadevo.evolution.run import CHECKPOINT_FILE, CHECKPOINT_PREV_FILE, CONFIG_FILE, RUN_DIR_PREFIX, run_dir_name
 
     if n_runs < 1:
         raise ConfigError(f"--runs must be >= 1, got {n_runs}")
@@ -363,14 +363,14 @@ def _run_plan(cfg: ExperimentConfig, out_root: Path, n_runs: int, resume: bool) 
     for i in range(n_runs):
         data = {**config_to_dict(cfg), "seed": cfg.seed + i}
         config_from_dict(data, f"run {i} (seed {cfg.seed + i})")  # a seed past the range fails here, named
-        out = out_root / f"seed-{cfg.seed + i}"
+        out = out_root / run_dir_name(cfg.seed + i)
         if not resume and ((out / CHECKPOINT_FILE).exists() or (out / CHECKPOINT_PREV_FILE).exists()):
             raise RunDirError(f"{out}: already holds a run; use --resume to continue the runs or choose another --out")
         # with resume, a started run continues with its saved config; one never started starts now
         plan.append(PlannedRun(i, out.name, cfg.seed + i, out, None if resume and (out / CONFIG_FILE).exists() else data))
     if resume and all(run.config is not None for run in plan):
         # resuming a set none of whose runs exists is a wrong seed or directory, not a new set
-        found = sorted(p.name for p in out_root.glob("seed-*")) if out_root.is_dir() else []
+        found = sorted(p.name for p in out_root.glob(f"{RUN_DIR_PREFIX}*")) if out_root.is_dir() else []
         raise RunDirError(f"{out_root}: no run of seeds {cfg.seed}..{cfg.seed + n_runs - 1} to resume "
                           f"(found: {', '.join(found) or 'none'})")
     return plan

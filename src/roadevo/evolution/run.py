@@ -44,6 +44,13 @@ CONFIG_FILE = "config.toml"
 GENERATIONS_FILE = "generations.csv"
 BEST_GENOMES_FILE = "best_genomes.npy"
 CHECKPOINT_FILE = "checkpoint.npz"
+RUN_DIR_PREFIX = "seed-"
+"""A run directory's name is the prefix and the run's seed (``seed-S``), as ``evolve --runs`` and campaigns name them."""
+
+
+def run_dir_name(seed: int) -> str:
+    """The name of seed ``seed``'s run directory: ``seed-S``."""
+    return f"{RUN_DIR_PREFIX}{seed}"
 
 
 def rng_for(cfg: ExperimentConfig, stream: int, generation: int) -> np.random.Generator:
