@@ -123,13 +123,17 @@ def test_report_of_a_straight_driver_run_without_test_results(tmp_path, monkeypa
 
 
 @pytest.mark.parametrize("argv, message", [
-    (["test1", "{empty}"], "generations.csv: missing"),
+    (["test1", "{empty}"], "no generations.csv (not a run directory"),
+    (["test1", "{empty}/nothing"], "nothing: no such run directory"),
     (["test1", "{run}", "--top", "0"], "--top must be >= 1"),
     (["test2", "{empty}/nothing.npy"], "no such run directory or genome file"),
     (["test2", "{run}:7"], "generation 7 not in the run"),
     (["test2", "{run}", "--roads", "0"], "at least one road"),
     (["test2", "{run}:1", "{run}:1"], "both labelled '3-1'"),
-    (["report", "{empty}"], "generations.csv: missing"),
+    (["report", "{empty}"], "no generations.csv (not a run directory"),
+    (["report", "{empty}/nothing"], "nothing: no such run directory"),
+    (["plot", "{empty}/nothing"], "nothing: no such run directory"),
+    (["evolve", "--resume", "--out", "{empty}/nothing"], "nothing: no such run directory"),
 ])
 def test_bad_input_is_refused_with_the_file_named(tiny_run, tmp_path, capsys, argv, message):
     argv = [a.format(empty=tmp_path, run=tiny_run) for a in argv]

@@ -152,7 +152,7 @@ def test_select_test1_agents_takes_the_fittest_generations(tmp_path):
     np.save(tmp_path / "short" / "best_genomes.npy", genomes[:1])
     with pytest.raises(RunDirError, match="2 rows but best_genomes.npy holds 1"):
         pe.select_test1_agents(tmp_path / "short")
-    with pytest.raises(RunDirError, match="generations.csv"):
+    with pytest.raises(RunDirError, match="missing: no such run directory"):
         pe.select_test1_agents(tmp_path / "missing")
 
 

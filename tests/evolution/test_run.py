@@ -59,7 +59,10 @@ def test_refuses_to_overwrite_and_resume_needs_a_run(tmp_path):
     evolve(cfg, tmp_path / "r")
     with pytest.raises(RunDirError, match="--resume"):
         evolve(cfg, tmp_path / "r")
-    with pytest.raises(RunDirError, match="config.toml"):
+    with pytest.raises(RunDirError, match="nothing: no such run directory"):
+        evolve(None, tmp_path / "nothing", resume=True)
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(RunDirError, match=r"empty: no config\.toml \(not a run directory\)"):
         evolve(None, tmp_path / "empty", resume=True)
     with pytest.raises(RunDirError, match="another config"):
         evolve(config_from_dict({**SMALL, "seed": 99}), tmp_path / "r", resume=True)

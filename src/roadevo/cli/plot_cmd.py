@@ -44,7 +44,8 @@ def register(sub) -> None:
 
 def run(args) -> int:
     from roadevo.analysis.plots import PLOT_KINDS, make_plots
-    from roadevo.errors import RunDirError, UsageError
+    from roadevo.errors import UsageError
+    from roadevo.evolution.run import require_run_dir
 
     kinds = tuple(k.strip() for k in args.what.split(",") if k.strip())
     bad = [k for k in kinds if k not in PLOT_KINDS]
@@ -53,8 +54,7 @@ def run(args) -> int:
     if args.steps < 1:
         raise UsageError(f"--steps must be >= 1, got {args.steps}")
     for d in args.runs:
-        if not d.is_dir():
-            raise RunDirError(f"{d}: not a run directory")
+        require_run_dir(d)
     paths = make_plots(args.runs, args.out, kinds, args.each_run, args.road_seed, args.heading, args.steps,
                        args.noise_seed, progress=not args.quiet)
     if not args.quiet:

@@ -53,6 +53,18 @@ def run_dir_name(seed: int) -> str:
     return f"{RUN_DIR_PREFIX}{seed}"
 
 
+def require_run_dir(path: str | Path, needs: str = GENERATIONS_FILE) -> Path:
+    """``path`` as a Path when it is a run directory holding the file ``needs``; otherwise
+    RunDirError naming the path and what is missing (every command's one message for it)."""
+    p = Path(path)
+    if not p.is_dir():
+        raise RunDirError(f"{p}: no such run directory")
+    if not (p / needs).is_file():
+        unsaved = "" if needs == CONFIG_FILE else ", or the run has not saved yet"
+        raise RunDirError(f"{p}: no {needs} (not a run directory{unsaved})")
+    return p
+
+
 def rng_for(cfg: ExperimentConfig, stream: int, generation: int) -> np.random.Generator:
     return np.random.default_rng(np.random.SeedSequence([cfg.seed, stream, generation]))
 
@@ -304,8 +316,7 @@ def prepare_run_dir(out: Path, cfg: ExperimentConfig | None, resume: bool, gener
     can no longer continue exactly, and the run is refused rather than silently restarted."""
     cfg_path = out / CONFIG_FILE
     if resume:
-        if not cfg_path.exists():
-            raise RunDirError(f"{out}: cannot resume: no {CONFIG_FILE} (not a run directory)")
+        require_run_dir(out, CONFIG_FILE)
         saved = load_config(cfg_path)
         if cfg is not None and dataclasses.replace(cfg, generations=saved.generations) != saved:
             raise RunDirError(f"{out}: the run was started with another config; resume it without --config/--seed")
@@ -392,12 +403,9 @@ def _tell_ask(opt: Optimizer, params, cfg: ExperimentConfig, g: int, state: RunS
 
 def read_generations(run_dir: str | Path) -> list[dict]:
     """Rows of a run's generations.csv as dicts of floats (generation as int)."""
-    path = Path(run_dir) / GENERATIONS_FILE
-    try:
-        with open(path, newline="") as f:
-            rows = list(csv.DictReader(f))
-    except FileNotFoundError:
-        raise RunDirError(f"{path}: missing (not a run directory, or the run has not saved yet)") from None
+    path = require_run_dir(run_dir, GENERATIONS_FILE) / GENERATIONS_FILE
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
     try:
         return [{k: (int(v) if k in ("generation", "best_index", "nonfinite_trials") else float(v)) for k, v in r.items()} for r in rows]
     except (TypeError, ValueError) as e:
@@ -405,11 +413,8 @@ def read_generations(run_dir: str | Path) -> list[dict]:
 
 
 def load_best_genomes(run_dir: str | Path) -> np.ndarray:
-    path = Path(run_dir) / BEST_GENOMES_FILE
-    try:
-        g = np.load(path)
-    except FileNotFoundError:
-        raise RunDirError(f"{path}: missing (not a run directory, or the run has not saved yet)") from None
+    path = require_run_dir(run_dir, BEST_GENOMES_FILE) / BEST_GENOMES_FILE
+    g = np.load(path)
     if g.ndim != 2 or g.shape[1] != N_GENES:
         raise RunDirError(f"{path}: expected an array (generations, {N_GENES}), got {g.shape}")
     return g
