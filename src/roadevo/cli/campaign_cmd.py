@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from roadevo.errors import UsageError
+
 EPILOG = """\
 SPEC.toml (docs/campaigns.md has every key):
   [campaign]
@@ -50,7 +52,6 @@ def add_backend_arguments(p) -> None:
 
 
 def backend_from_args(args):
-    from roadevo.errors import UsageError
     from roadevo.evaluation.multirun import Backend
 
     for name in ("workers", "threads", "ray_retries"):

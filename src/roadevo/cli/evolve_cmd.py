@@ -7,6 +7,7 @@ from pathlib import Path
 
 from roadevo.cli.campaign_cmd import add_backend_arguments, backend_from_args
 from roadevo.config import ExperimentConfig, config_from_dict, config_to_dict, load_config
+from roadevo.errors import ConfigError
 from roadevo.evolution.run import run_dir_name
 
 
@@ -56,7 +57,6 @@ def resolve_config(args) -> ExperimentConfig:
 
 def run(args) -> int:
     from roadevo.config import config_to_toml
-    from roadevo.errors import ConfigError
 
     if args.resume and args.config:
         raise ConfigError("--resume continues the run(s) in --out with their saved config.toml: drop --config")

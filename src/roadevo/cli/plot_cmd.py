@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from roadevo.errors import UsageError
+
 EPILOG = """\
 files written into --out:
   fitness-curves.png       best and mean +- std fitness per generation, the runs overlaid
@@ -44,7 +46,6 @@ def register(sub) -> None:
 
 def run(args) -> int:
     from roadevo.analysis.plots import PLOT_KINDS, make_plots
-    from roadevo.errors import UsageError
     from roadevo.evolution.run import require_run_dir
 
     kinds = tuple(k.strip() for k in args.what.split(",") if k.strip())

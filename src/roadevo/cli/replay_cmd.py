@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import json
 
+from roadevo.errors import ConfigError
+
 
 def add_environment_args(p: argparse.ArgumentParser) -> None:
     """Flags choosing one environment (shared by replay and video)."""
@@ -38,7 +40,6 @@ def register(sub) -> None:
 
 
 def environment_from_args(args, cfg):
-    from roadevo.errors import ConfigError
     from roadevo.evaluation.replay import make_road, make_scene
 
     if args.steps < 1:

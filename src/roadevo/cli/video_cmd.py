@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from roadevo.cli.replay_cmd import add_agent_args, add_environment_args
+from roadevo.errors import OutputError, UsageError
 
 EPILOG = """\
 Each frame shows one step: the camera image at the pose the robot sensed from, the 5x5 grid
@@ -48,7 +49,6 @@ def run(args) -> int:
     from pathlib import Path
 
     from roadevo.analysis.video import record_trial, write_video
-    from roadevo.errors import OutputError, UsageError
     from roadevo.evaluation.agents import load_agent, run_config
     from roadevo.evaluation.replay import write_trace
     from roadevo.evolution.run import trial_settings

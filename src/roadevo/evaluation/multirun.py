@@ -25,6 +25,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Callable
 
+from roadevo.errors import CampaignError, ConfigError, OptionalDependencyError, RoadevoError, RunDirError
+
 if TYPE_CHECKING:
     from roadevo.config import ExperimentConfig
 
@@ -206,8 +208,6 @@ def execute_runs(plan: list[PlannedRun], backend: Backend = Backend(), generatio
     when all have ended, a CampaignError names every failed run and its problem. Any other
     exception is a bug and stops everything at once.
     """
-    from roadevo.errors import CampaignError, RoadevoError
-
     totals = [generations or (run.config["generations"] if run.config is not None else _saved_generations(run.out)) for run in plan]
     done = list(progress_done) if progress_done is not None else [0] * len(plan)
     for i in skip:
@@ -247,8 +247,6 @@ def execute_runs(plan: list[PlannedRun], backend: Backend = Backend(), generatio
 def _execute_here(todo, threads: int, generations, progress: Progress, finished) -> None:
     import numba
 
-    from roadevo.errors import RoadevoError
-
     numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
     for run in todo:
         try:
@@ -258,8 +256,6 @@ def _execute_here(todo, threads: int, generations, progress: Progress, finished)
 
 
 def _execute_in_workers(todo, workers: int, threads: int, generations, progress: Progress, finished) -> None:
-    from roadevo.errors import RoadevoError
-
     # fork would copy this process's Numba as it is: its thread count already fixed, its
     # thread pool (if started) unsafe to fork
     ctx = multiprocessing.get_context("spawn")
@@ -293,8 +289,6 @@ def _init_ray(address: str):
     try:
         import ray
     except ImportError:
-        from roadevo.errors import OptionalDependencyError
-
         raise OptionalDependencyError(f"--ray needs Ray: {RAY_INSTALL}") from None
     if not ray.is_initialized():
         ray.init(address=address or None, include_dashboard=False)  # the tasks' stderr (a checkpoint fallback) reaches the user
@@ -308,8 +302,6 @@ def ray_threads(backend: Backend, n_runs: int, cluster_cpus: float) -> int:
 
 
 def _execute_on_ray(todo, backend: Backend, generations, progress: Progress, finished) -> None:
-    from roadevo.errors import CampaignError, RoadevoError
-
     ray = _init_ray(backend.ray_address)
     from ray.util.queue import Queue
 
@@ -354,7 +346,6 @@ def _run_plan(cfg: ExperimentConfig, out_root: Path, n_runs: int, resume: bool) 
     """The runs of the set; refuses, before anything starts, to overwrite a run that exists
     when not resuming."""
     from roadevo.config import config_from_dict, config_to_dict
-    from roadevo.errors import ConfigError, RunDirError
     from roadevo.evolution.run import CHECKPOINT_FILE, CHECKPOINT_PREV_FILE, CONFIG_FILE, RUN_DIR_PREFIX, run_dir_name
 
     if n_runs < 1:
