@@ -6,7 +6,7 @@ generations.csv and best_genomes.npy for the repository.
     python experiments/summarise_screen.py runs/screen --out docs/results/screen
 
 Writes OUT/screen.csv (one row a run), OUT/screen.md (one row a reading), OUT/screen.png and
-OUT/runs/READING/seed-S/. The rules (BLIND_DRIVER_CEILING, FOLLOWER_FITNESS, ESCAPE_WINDOW) are
+OUT/runs/READING/seed-S/ (with its checkpoint, so a run continues from there with `roadevo evolve --out OUT/runs/READING/seed-S --resume --generations N`). The rules (BLIND_DRIVER_CEILING, FOLLOWER_FITNESS, ESCAPE_WINDOW) are
 those of ``roadevo.evaluation.outcomes``.
 """
 
@@ -27,7 +27,7 @@ import numpy as np  # noqa: E402
 from roadevo.evaluation.outcomes import (  # noqa: E402
     BLIND_DRIVER_CEILING, ESCAPE_WINDOW, FOLLOWER_FITNESS, rank_sum_test, run_outcome, running_mean, wilson_interval,
 )
-from roadevo.evolution.run import BEST_GENOMES_FILE, CONFIG_FILE, GENERATIONS_FILE, read_generations  # noqa: E402
+from roadevo.evolution.run import BEST_GENOMES_FILE, CHECKPOINT_FILE, CONFIG_FILE, GENERATIONS_FILE, read_generations  # noqa: E402
 
 
 BASELINE = "first"
@@ -48,6 +48,7 @@ def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("root", type=Path, help="the screening's output directory (READING/seed-S inside)")
     ap.add_argument("--out", type=Path, default=Path("docs/results/screen"), help="where the summary goes")
+    ap.add_argument("--no-copy", action="store_true", help="summarise only; do not copy the runs' files into OUT/runs")
     ap.add_argument("--generations", type=int, help="only runs that completed this many generations (default: the most common)")
     args = ap.parse_args(argv)
     by_reading = _runs(args.root)
@@ -71,11 +72,11 @@ def main(argv=None) -> None:
                              best_ever=round(max(r["best_fitness"] for r in recs), 2),
                              seconds=round(sum(r["seconds"] for r in recs), 1)))
             curves.setdefault(reading, []).append(running_mean([r["best_fitness"] for r in recs], 20))
-            if run.resolve().is_relative_to(Path("docs").resolve()):
+            if args.no_copy or run.resolve().is_relative_to(Path("docs").resolve()):
                 continue  # a run the repository already holds (e.g. the recorded replication runs)
             dest = args.out / "runs" / reading / run.name
             dest.mkdir(parents=True, exist_ok=True)
-            for name in (CONFIG_FILE, GENERATIONS_FILE, BEST_GENOMES_FILE):
+            for name in (CONFIG_FILE, GENERATIONS_FILE, BEST_GENOMES_FILE, CHECKPOINT_FILE):  # the checkpoint: resumable from here
                 shutil.copy2(run / name, dest / name)
     with open(args.out / "screen.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0]), lineterminator="\n")
