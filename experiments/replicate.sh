@@ -6,17 +6,20 @@ cd "$(dirname "$0")/.."
 OUT=${OUT:-runs/paper}
 mkdir -p "$OUT"
 
-# 1. Evolution: the paper's config (roadevo's embedded default), seeds 1 and 2, and the
-#    fixed-colour control on seed 1 (same environments generation by generation as seed 1),
-#    one Numba thread each so that three runs share two cores.
+# 1. Evolution: the paper's config under roadevo's first reading (the embedded default when
+#    these runs were made; the default is now the lab reading, so the reading is named),
+#    seeds 1 and 2, and the fixed-colour control on seed 1 (same environments generation by
+#    generation as seed 1), one Numba thread each so that three runs share two cores.
+FIRST=experiments/readings/first.toml
 for s in 1 2; do
-  NUMBA_NUM_THREADS=1 roadevo evolve --seed "$s" --out "$OUT/seed-$s" --quiet &
+  NUMBA_NUM_THREADS=1 roadevo evolve --config "$FIRST" --seed "$s" --out "$OUT/seed-$s" --quiet &
 done
-NUMBA_NUM_THREADS=1 roadevo evolve --config experiments/fixed-colour.toml --seed 1 --out "$OUT/fixed-seed-1" --quiet &
+NUMBA_NUM_THREADS=1 roadevo evolve --config "$FIRST" --config experiments/fixed-colour.toml --seed 1 \
+  --out "$OUT/fixed-seed-1" --quiet &
 wait
 #    Four more seeds of the paper's config, two at a time (roadevo's own multi-run mode).
-roadevo evolve --runs 4 --seed 3 --out "$OUT" --quiet
-roadevo evolve --runs 4 --seed 7 --out "$OUT" --quiet
+roadevo evolve --config "$FIRST" --runs 4 --seed 3 --out "$OUT" --quiet
+roadevo evolve --config "$FIRST" --runs 4 --seed 7 --out "$OUT" --quiet
 
 # 2. Post-evaluation (docs/postevaluation.md), into results/ (committed as docs/results/).
 roadevo test1 "$OUT"/seed-{1,2,3,4,5,6,7,8,9,10} --top 100 --out results/test1 --quiet

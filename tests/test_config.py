@@ -1,9 +1,13 @@
+import dataclasses
+import tomllib
 from pathlib import Path
 
 import pytest
 
-from roadevo.config import ExperimentConfig, config_from_dict, config_to_toml, load_config
+from roadevo.config import ExperimentConfig, config_from_dict, config_to_toml, load_config, load_configs
 from roadevo.errors import ConfigError
+
+READINGS = Path(__file__).parent.parent / "experiments" / "readings"
 
 
 def test_default_is_the_paper():
@@ -72,7 +76,15 @@ def test_legacy_one_range_keys_expand_to_every_layer():
     assert g.weight_input == g.weight_hidden == g.weight_output == (-1.0, 1.0)
     assert g.bias_input == g.bias_hidden == g.bias_output == (-2.0, 2.0)
     recorded = load_config(Path(__file__).parent.parent / "docs/results/runs/seed-6/config.toml")
-    assert recorded.genes == config_from_dict({}).genes  # [-4, 4] everywhere: the first reading
+    assert recorded.genes == load_config(READINGS / "first.toml").genes  # [-4, 4] everywhere: the first reading
+
+
+def test_the_default_is_the_lab_reading_and_the_first_reading_one_file_away():
+    """docs/paper-map.md, "Defaults": no config means the lab reading; every reading file is complete."""
+    assert load_config(READINGS / "lab.toml") == config_from_dict({})
+    first = load_config(READINGS / "first.toml")
+    assert first.ga.selection == "linear-ranking" and first.genes.tau == (0.2, 100.0)
+    assert first.genes.weight_input == first.genes.bias_hidden == (-4.0, 4.0)
 
 
 def test_legacy_and_per_layer_keys_together_are_refused():
@@ -87,3 +99,29 @@ def test_reading_options_are_validated():
         config_from_dict({"trial": {"noise_amplitude": 1.5}}, "x.toml")
     with pytest.raises(ConfigError, match="'genes.bias_hidden' must be \\[low, high\\] with low <= high"):
         config_from_dict({"genes": {"bias_hidden": [5.0, -5.0]}}, "x.toml")
+
+
+def test_config_files_are_laid_over_one_another_in_order(tmp_path):
+    fixed = Path(__file__).parent.parent / "experiments" / "fixed-colour.toml"
+    cfg = load_configs([READINGS / "first.toml", fixed])
+    assert cfg.trial.perception == "fixed" and cfg.ga.selection == "linear-ranking"
+    assert cfg.genes == load_config(READINGS / "first.toml").genes
+    legacy = tmp_path / "legacy.toml"
+    legacy.write_text('[genes]\nweight = [-1.0, 1.0]\n[ga]\npopulation = 30\n')
+    later = load_configs([READINGS / "lab.toml", legacy])  # old one-range keys still mean every layer
+    assert later.genes.weight_input == later.genes.weight_output == (-1.0, 1.0) and later.ga.population == 30
+    assert later.genes.bias_hidden == (-5.0, 5.0) and later.ga.selection == "proportional-above-baseline"
+    bad = tmp_path / "bad.toml"
+    bad.write_text('[ga]\npopulaton = 30\n')
+    with pytest.raises(ConfigError, match="bad.toml.*populaton"):
+        load_configs([READINGS / "first.toml", bad])
+
+
+def test_evolve_prints_the_layered_config(capsys):
+    from roadevo.cli.main import main
+
+    first, fixed = READINGS / "first.toml", Path(__file__).parent.parent / "experiments" / "fixed-colour.toml"
+    assert main(["evolve", "--config", str(first), "--config", str(fixed), "--seed", "7", "--print-config"]) == 0
+    printed = config_from_dict(tomllib.loads(capsys.readouterr().out))
+    assert printed == dataclasses.replace(load_configs([first, fixed]), seed=7)
+    assert printed.trial.perception == "fixed" and printed.genes.tau == (0.2, 100.0)

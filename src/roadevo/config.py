@@ -278,6 +278,30 @@ def load_config(path: str | Path) -> ExperimentConfig:
     return config_from_dict(data, str(p))
 
 
+def merge_overrides(base: dict, over: dict) -> dict:
+    """``base`` with ``over`` laid on top, table by table (a later value wins)."""
+    out = dict(base)
+    for k, v in over.items():
+        out[k] = merge_overrides(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+    return out
+
+
+def load_configs(paths: list[str | Path]) -> ExperimentConfig:
+    """The default config with each TOML file laid over it in order (a later file wins), e.g. a
+    reading and then a control: ``[experiments/readings/first.toml, experiments/fixed-colour.toml]``.
+    Each file is validated on its own first, so an error names the file at fault."""
+    cfg = ExperimentConfig()
+    for path in paths:
+        p = Path(path)
+        load_config(p)
+        data = tomllib.loads(p.read_text())
+        data.pop("roadevo_version", None)
+        if isinstance(data.get("genes"), dict):
+            data["genes"] = _expand_legacy_gene_keys(data["genes"], str(p))
+        cfg = config_from_dict(merge_overrides(config_to_dict(cfg), data), str(p))
+    return cfg
+
+
 def config_to_dict(cfg) -> dict:
     """Nested plain dict (tuples as lists) of a config dataclass."""
     out = {}

@@ -15,15 +15,30 @@ def test_layout_covers_every_gene_once():
     assert 25 * 6 + 6 * 6 + 6 * 7 == 228
 
 
-def test_decode_ranges():
+FIRST = GeneRanges(weight_input=(-4.0, 4.0), weight_hidden=(-4.0, 4.0), weight_output=(-4.0, 4.0),
+                   bias_input=(-4.0, 4.0), bias_hidden=(-4.0, 4.0), bias_output=(-4.0, 4.0),
+                   tau=(0.2, 100.0), gain=(1.0, 13.0))
+
+
+def test_default_ranges_are_the_lab_reading():
+    """The default decoding (docs/paper-map.md, "Defaults"): the group's own simulator's ranges."""
     lo, hi = decode(np.zeros(N_GENES)), decode(np.ones(N_GENES))
+    assert np.all(lo.w_in == -8) and np.all(hi.w_in == 8)
+    assert np.all(lo.w_hh == -10) and np.all(hi.w_out == 10)
+    assert lo.bias_input == -4 and np.all(hi.bias_hidden == 5) and hi.bias_output == 5
+    assert np.allclose(lo.tau, 0.2) and np.allclose(hi.tau, 10.0**0.8)
+    assert lo.gain == 1.0 and hi.gain == 13.0
+
+
+def test_decode_ranges_of_the_first_reading():
+    lo, hi = decode(np.zeros(N_GENES), FIRST), decode(np.ones(N_GENES), FIRST)
     assert np.all(lo.w_in == -4) and np.all(hi.w_out == 4)
     assert np.allclose(lo.tau, 0.2) and np.allclose(hi.tau, 100.0)
     assert lo.gain == 1.0 and hi.gain == 13.0 and lo.bias_input == -4 and hi.bias_output == 4
-    mid = decode(np.full(N_GENES, 0.5))
+    mid = decode(np.full(N_GENES, 0.5), FIRST)
     assert math.isclose(mid.tau[0], math.sqrt(0.2 * 100.0))  # log-linear: geometric mean at 0.5
     custom = decode(np.ones(N_GENES), GeneRanges(weight_hidden=(-1.0, 2.0)))
-    assert np.all(custom.w_hh == 2.0) and np.all(custom.w_in == 4.0) and np.all(custom.w_out == 4.0)
+    assert np.all(custom.w_hh == 2.0) and np.all(custom.w_in == 8.0) and np.all(custom.w_out == 10.0)
 
 
 LAB = GeneRanges(weight_input=(-8.0, 8.0), weight_hidden=(-10.0, 10.0), weight_output=(-10.0, 10.0),
@@ -65,12 +80,12 @@ def test_decode_batch_matches_decode_in_genome_layout():
 
 
 def test_one_euler_step_by_hand():
-    """All genes 0.5 except a few: weights 0, biases 0, tau = sqrt(20), gain 7; one input weight set."""
+    """First reading; all genes 0.5 except a few: weights 0, biases 0, tau = sqrt(20), gain 7; one input weight set."""
     g = np.full(N_GENES, 0.5)
     g[0 * 6 + 2] = 0.75  # w(sensor 0 -> hidden 2) = 2.0
     g[150 + 2 * 6 + 2] = 0.25  # w(hidden 2 -> hidden 2) = -2.0
     g[186 + 2 * 7 + 4] = 1.0  # w(hidden 2 -> output 4, alpha) = 4.0
-    net = decode(g)
+    net = decode(g, FIRST)
     inputs = np.zeros(25)
     inputs[0] = 0.5
     h = euler_step(net, np.zeros(6), inputs, 0.2)

@@ -141,11 +141,11 @@ def test_proportional_flat_population_draws_uniformly_from_all():
     assert np.allclose(counts, 1 / 60, atol=0.002)
 
 
-def test_linear_ranking_default_is_unchanged_bitwise():
-    """The default scheme draws exactly what the GA drew before schemes existed."""
+def test_linear_ranking_is_unchanged_bitwise():
+    """'linear-ranking' (the first reading) draws exactly what the GA drew before schemes existed."""
     rng = np.random.default_rng(4)
     pop, f = rng.random((60, 243)), rng.normal(size=60)
-    a = next_generation(np.random.default_rng(9), pop, f, GAParams())
+    a = next_generation(np.random.default_rng(9), pop, f, GAParams(selection="linear-ranking"))
     order = rank(f)
     r = np.random.default_rng(9)
     p = linear_ranking_probabilities(30)

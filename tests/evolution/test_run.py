@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from roadevo.config import config_from_dict, load_config, replace
+from roadevo.config import ExperimentConfig, config_from_dict, load_config, replace
 from roadevo.evolution.run import draw_environments, evolve
 
 SMALL = {
@@ -131,6 +131,8 @@ def test_recorded_lab_reading_run_is_reproduced_from_scratch(tmp_path):
     genomes to the bit — initial population, environments, evaluation and breeding."""
     cfg = load_config(RECORDED_LAB_RUN / "config.toml")
     assert cfg.ga.selection == "proportional-above-baseline" and cfg.genes.weight_hidden == (-10.0, 10.0)
+    # the lab reading is the default: this is the run `roadevo evolve --seed 101` makes
+    assert cfg == replace(ExperimentConfig(), seed=101, generations=cfg.generations)
     out = tmp_path / "lab"
     evolve(replace(cfg, generations=3), out)
     assert _deterministic_columns(out) == _deterministic_columns(RECORDED_LAB_RUN)[:3]

@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 
 from roadevo.cli.campaign_cmd import add_backend_arguments, backend_from_args
-from roadevo.config import ExperimentConfig, config_from_dict, config_to_dict, load_config
+from roadevo.config import ExperimentConfig, config_from_dict, config_to_dict, load_configs
 from roadevo.errors import ConfigError
 from roadevo.evolution.run import run_dir_name
 
@@ -24,7 +24,10 @@ def register(sub) -> None:
             "--optimizer cma-es or snes evolves with another optimiser instead of the paper's GA."
         ),
     )
-    p.add_argument("--config", type=Path, help="TOML file overriding any part of the default config (see docs/configuration.md)")
+    p.add_argument("--config", type=Path, action="append",
+                   help="TOML file overriding any part of the default config (see docs/configuration.md); "
+                   "repeat it to lay several files over one another in order, e.g. a reading and then a control: "
+                   "--config experiments/readings/first.toml --config experiments/fixed-colour.toml")
     p.add_argument("--generations", type=int, help="number of generations (overrides the config; default 2000)")
     p.add_argument("--seed", type=int, help="master seed (overrides the config; default 1)")
     p.add_argument("--optimizer", metavar="NAME", help="optimizer.name: ga (the paper's, default), cma-es or snes "
@@ -40,7 +43,7 @@ def register(sub) -> None:
 
 
 def resolve_config(args) -> ExperimentConfig:
-    cfg = load_config(args.config) if args.config else ExperimentConfig()
+    cfg = load_configs(args.config) if args.config else ExperimentConfig()
     changes = {}
     if args.generations is not None:
         changes["generations"] = args.generations

@@ -59,23 +59,26 @@ W_IN_START, W_HH_START, W_OUT_START, TAU_START, BIAS_HIDDEN_START = (
 class GeneRanges:
     """How a gene in [0, 1] maps to a network parameter, per layer (READING.md).
 
-    The defaults are roadevo's first reading (every weight and bias in [−4, 4]); the research
-    group's own simulator uses other ranges per layer (``experiments/readings/``)."""
+    The defaults are the research group's own simulator's ranges (the ``lab`` reading of
+    ``experiments/readings/``, roadevo's default since its screening); roadevo's first reading
+    (every weight and bias in [−4, 4], τ in [0.2, 100]) is ``experiments/readings/first.toml``."""
 
-    weight_input: tuple[float, float] = (-4.0, 4.0)
+    weight_input: tuple[float, float] = (-8.0, 8.0)
     """Sensor→hidden connection weights, linear."""
-    weight_hidden: tuple[float, float] = (-4.0, 4.0)
+    weight_hidden: tuple[float, float] = (-10.0, 10.0)
     """Hidden→hidden connection weights (self-connections included), linear."""
-    weight_output: tuple[float, float] = (-4.0, 4.0)
+    weight_output: tuple[float, float] = (-10.0, 10.0)
     """Hidden→output connection weights, linear."""
     bias_input: tuple[float, float] = (-4.0, 4.0)
     """The sensor neurons' shared bias β_I, linear."""
-    bias_hidden: tuple[float, float] = (-4.0, 4.0)
+    bias_hidden: tuple[float, float] = (-5.0, 5.0)
     """The hidden neurons' biases β_i, linear."""
-    bias_output: tuple[float, float] = (-4.0, 4.0)
+    bias_output: tuple[float, float] = (-5.0, 5.0)
     """The output neurons' shared bias β_O, linear."""
-    tau: tuple[float, float] = (0.2, 100.0)
-    """Decay constants τ, log-linear: τ = low·(high/low)^gene (low ≥ ΔT keeps forward Euler stable)."""
+    tau: tuple[float, float] = (0.2, 10.0**0.8)
+    """Decay constants τ, log-linear: τ = low·(high/low)^gene (low ≥ ΔT keeps forward Euler stable).
+    The lab's 10^(−1 + 1.8·gene) spans [0.1, 10^0.8] at its 0.1 s step; at the paper's ΔT = 0.2
+    the range keeps its upper end and its ratio τ_min / ΔT = 1."""
     gain: tuple[float, float] = (1.0, 13.0)
     """Sensor gain g, linear."""
 

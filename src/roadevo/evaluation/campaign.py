@@ -51,7 +51,7 @@ class CampaignSettings:
 
     base: str = ""
     """Base config TOML file, relative to the spec file ('': roadevo's default, the paper's
-    experiment). The spec's own ``[base]`` table overrides it, and each variant overrides that."""
+    experiment under the lab reading; e.g. 'readings/first.toml' for another reading). The spec's own ``[base]`` table overrides it, and each variant overrides that."""
     seeds: tuple[int, ...] = (1,)
     """Seeds every variant is evolved with: one run directory ``DIR/VARIANT/seed-S`` each."""
 

@@ -31,12 +31,12 @@ class GAParams:
     """Per-gene probability of a Gaussian offset."""
     mutation_sigma: float = 0.1
     """Standard deviation of that offset."""
-    selection: str = "linear-ranking"
-    """How the best ``parents`` are drawn: 'linear-ranking' (rank r of P drawn with weight
-    P − r; roadevo's first reading of the paper's "linear ranking") or
-    'proportional-above-baseline' (the paper's "fitness-proportional selection from the 30
-    best" as this group's simulator code does it: roulette with weight F_i − F of the best
-    genotype left out)."""
+    selection: str = "proportional-above-baseline"
+    """How the best ``parents`` are drawn: 'proportional-above-baseline' (the default: the
+    paper's "fitness-proportional selection from the 30 best" as this group's simulator code
+    does it, roulette with weight F_i − F of the best genotype left out) or 'linear-ranking'
+    (rank r of P drawn with weight P − r; roadevo's first reading of the paper's "linear
+    ranking")."""
 
 
 def rank(fitness: np.ndarray) -> np.ndarray:
