@@ -22,7 +22,7 @@ from benchmarks.engine_speed import cruising_genomes, full_length_environments
 from benchmarks.sensor_speed import _best_seconds
 from roadevo._jit import njit_serial
 from roadevo.camera.sensor import sense_one
-from roadevo.evolution.engine import TrialEngine, TrialSettings
+from roadevo.trial.engine import TrialEngine, TrialSettings
 
 FRAMES = 64_800
 

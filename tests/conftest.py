@@ -1,9 +1,9 @@
 import numpy as np
 import pytest
 
-from roadevo.evolution.engine import Environment
 from roadevo.scene.road import random_road
 from roadevo.scene.scenes import colour_scene
+from roadevo.trial.engine import Environment
 
 
 @pytest.fixture(scope="session")

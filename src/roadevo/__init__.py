@@ -28,9 +28,9 @@ _PUBLIC = {
     "resolve_config": "roadevo.api",
     # environments and evaluation (higher fitness is better: see roadevo.api)
     "draw_environments": "roadevo.evolution.run",
-    "Environment": "roadevo.evolution.engine",
-    "TrialResults": "roadevo.evolution.engine",
-    "TRACE_COLUMNS": "roadevo.evolution.engine",
+    "Environment": "roadevo.trial.engine",
+    "TrialResults": "roadevo.trial.engine",
+    "TRACE_COLUMNS": "roadevo.trial.engine",
     "N_GENES": "roadevo.controller.ctrnn",
     "evaluate": "roadevo.api",
     "replay_trial": "roadevo.api",

@@ -21,9 +21,9 @@ from roadevo.errors import GenomeError
 from roadevo.evaluation.postevaluation import (TEST2_ROADS, TEST2_SENSOR_PRESET, Outcomes, evaluate_genomes,
                                                postevaluation_settings, test1_suite, test2_suite)
 from roadevo.evaluation.replay import replay_environment
-from roadevo.evolution.engine import Environment, TrialEngine, TrialResults
 from roadevo.evolution.run import trial_settings
 from roadevo.scene.world_map import MapBuffer
+from roadevo.trial.engine import Environment, TrialEngine, TrialResults
 
 
 def resolve_config(config: ExperimentConfig | str | Path | dict | None = None, **overrides) -> ExperimentConfig:

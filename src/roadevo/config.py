@@ -19,12 +19,12 @@ from roadevo.camera.camera import Camera
 from roadevo.camera.sensor import PRESETS
 from roadevo.controller.ctrnn import LEGACY_GENE_KEYS, GeneRanges
 from roadevo.errors import ConfigError
-from roadevo.evolution.engine import PERCEPTION_MODES
-from roadevo.evolution.fitness import FitnessParams
 from roadevo.evolution.ga import SELECTION_SCHEMES, GAParams
 from roadevo.optim import OPTIMIZER_NAMES, OptimizerConfig
 from roadevo.robot.kinematics import RobotParams
 from roadevo.scene.road import ON_ROAD_RADIUS_M
+from roadevo.trial.engine import PERCEPTION_MODES
+from roadevo.trial.fitness import FitnessParams
 
 
 @dataclass(frozen=True)

@@ -11,9 +11,9 @@ from roadevo.analysis import video
 from roadevo.cli.main import main
 from roadevo.config import config_from_dict
 from roadevo.evaluation.replay import make_scene, read_trace
-from roadevo.evolution.engine import TRACE_COLUMNS, TrialSettings
 from roadevo.evolution.run import evolve
 from roadevo.scene.road import bend_road, save_road, straight_road
+from roadevo.trial.engine import TRACE_COLUMNS, TrialSettings
 
 iio = pytest.importorskip("imageio.v3")
 pytest.importorskip("imageio_ffmpeg")

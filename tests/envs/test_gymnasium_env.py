@@ -5,9 +5,9 @@ import pytest
 
 gym = pytest.importorskip("gymnasium")
 
-from roadevo.evolution.engine import Environment, TrialEngine  # noqa: E402
 from roadevo.scene.road import random_road  # noqa: E402
 from roadevo.scene.scenes import colour_scene  # noqa: E402
+from roadevo.trial.engine import Environment, TrialEngine  # noqa: E402
 
 
 def test_passes_gymnasium_env_checker():
@@ -60,7 +60,7 @@ def test_registered_and_passes_the_env_checker_with_render_check():
     from gymnasium.utils.env_checker import check_env
 
     from roadevo.envs import ENV_ID, MAX_EPISODE_STEPS
-    from roadevo.evolution.engine import TrialSettings
+    from roadevo.trial.engine import TrialSettings
 
     spec = gym.spec(ENV_ID)
     assert spec.max_episode_steps == MAX_EPISODE_STEPS == TrialSettings().max_steps

@@ -110,8 +110,8 @@ RECORDED_RUN = Path(__file__).resolve().parents[2] / "docs" / "results" / "runs"
 def test_recorded_replication_run_is_reproduced_to_the_bit(generation):
     # docs/results was made by an earlier version of the engine: the current code must give the
     # recorded best fitness of a generation exactly, or those results no longer reproduce.
-    from roadevo.evolution.engine import TrialEngine
     from roadevo.evolution.run import trial_settings
+    from roadevo.trial.engine import TrialEngine
 
     cfg = load_config(RECORDED_RUN / "config.toml")
     with open(RECORDED_RUN / "generations.csv", newline="") as f:

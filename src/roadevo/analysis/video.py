@@ -46,10 +46,10 @@ from roadevo.camera.render import render
 from roadevo.camera.sensor import FastSensor, build_sensor_maps
 from roadevo.errors import OptionalDependencyError, UsageError
 from roadevo.evaluation.replay import replay
-from roadevo.evolution.engine import TrialSettings
-from roadevo.evolution.fitness import NONFINITE_TRIAL_FITNESS, trial_fitness, wheel_term
 from roadevo.scene.road import Road
 from roadevo.scene.scenes import Scene
+from roadevo.trial.engine import TrialSettings
+from roadevo.trial.fitness import NONFINITE_TRIAL_FITNESS, trial_fitness, wheel_term
 
 __all__ = ["DEFAULT_DPI", "FIGSIZE_IN", "FrameDrawer", "GroundPicture", "TrialRecord", "camera_frames", "frame_steps",
            "ground_picture", "raw_grids", "record_trial", "running_fitness", "save_frame", "sensing_poses", "start_pose", "write_video"]

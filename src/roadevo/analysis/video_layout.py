@@ -20,9 +20,9 @@ import numpy as np
 from roadevo.analysis.style import CHANNEL_COLOURS, LEFT_ROAD_COLOUR, MOVE_COLOUR, START_TILE_COLOUR, TRAIL_COLOUR, WHEEL_COLOURS
 from roadevo.analysis.topdown import tile_outline, topdown_image
 from roadevo.camera.camera import Camera, pixel_geometry
-from roadevo.evolution.engine import TRACE_COLUMNS
 from roadevo.scene.road import Road
 from roadevo.scene.scenes import CHANNELS, Scene
+from roadevo.trial.engine import TRACE_COLUMNS
 
 if TYPE_CHECKING:
     from roadevo.analysis.video import TrialRecord

@@ -20,11 +20,11 @@ from roadevo.camera.camera import Camera
 from roadevo.envs.kernels import ACTION_SIZE, OBSERVE, PERCEPTIONS, STEP, STATE_COLUMNS, RobotBatch
 from roadevo.envs.worlds import EVOLUTION_ENVIRONMENTS, Episode, Worlds, draw_episode, prepare_worlds, resolve_roads, resolve_scenes
 from roadevo.errors import OptionalDependencyError
-from roadevo.evolution.engine import TrialSettings
-from roadevo.evolution.fitness import FitnessParams
 from roadevo.robot.kinematics import RobotParams
 from roadevo.scene.road import Road
 from roadevo.scene.scenes import Scene
+from roadevo.trial.engine import TrialSettings
+from roadevo.trial.fitness import FitnessParams
 
 try:
     import gymnasium as gym
@@ -155,7 +155,7 @@ class RoadFollowingEnv(gym.Env):
       (default 1: U(0, 1), the paper's; as the engine's ``trial.noise_amplitude``).
     - ``render_mode``: None or ``"rgb_array"`` (the reference renderer's 250 × 200 camera image).
     - ``robot``, ``fitness``, ``camera``: :class:`~roadevo.robot.kinematics.RobotParams`,
-      :class:`~roadevo.evolution.fitness.FitnessParams`, :class:`~roadevo.camera.camera.Camera`.
+      :class:`~roadevo.trial.fitness.FitnessParams`, :class:`~roadevo.camera.camera.Camera`.
 
     ## Version History
 

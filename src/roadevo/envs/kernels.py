@@ -27,10 +27,10 @@ from roadevo._jit import njit_parallel, njit_serial
 from roadevo._random import noise_channel_value_jit, uniform_at
 from roadevo.camera.sensor import SensorTables, sense_one
 from roadevo.envs.worlds import WorldTables
-from roadevo.evolution.engine import TrialSettings, _tile_at
-from roadevo.evolution.fitness import FitnessParams, trial_fitness_jit, wheel_term_jit
 from roadevo.robot.kinematics import RobotParams, differential_drive_jit
 from roadevo.scene.world_map import WorldMaps
+from roadevo.trial.engine import TrialSettings, _tile_at
+from roadevo.trial.fitness import FitnessParams, trial_fitness_jit, wheel_term_jit
 
 RGB, GREY, DYNAMIC = 0, 1, 2
 PERCEPTIONS = {"rgb": RGB, "grey": GREY, "dynamic": DYNAMIC}

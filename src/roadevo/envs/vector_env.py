@@ -23,10 +23,10 @@ from roadevo.envs.gymnasium_env import (ROAD_POOL, RENDER_FPS, action_space, che
                                         episode_start, observation_space, render_camera)
 from roadevo.envs.kernels import OBSERVE, SKIP, STEP, STEPS, TILE, RobotBatch
 from roadevo.envs.worlds import EVOLUTION_ENVIRONMENTS, draw_episode, prepare_worlds, resolve_roads, resolve_scenes
-from roadevo.evolution.engine import TrialSettings
-from roadevo.evolution.fitness import FitnessParams
 from roadevo.robot.kinematics import RobotParams
 from roadevo.scene.road import Road
+from roadevo.trial.engine import TrialSettings
+from roadevo.trial.fitness import FitnessParams
 
 from gymnasium.error import ResetNeeded
 from gymnasium.utils import seeding

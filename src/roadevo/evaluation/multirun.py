@@ -8,7 +8,7 @@ or resume it (a ``config.toml`` is there), so the same task can be repeated afte
 a rerun or by Ray's retry, and continues from the run's last checkpoint; as a run's result does
 not depend on where or in how many pieces it was computed (every draw is seeded by (seed,
 stream, generation), and results do not depend on the number of Numba threads, see
-:mod:`roadevo.evolution.engine`), the final files are those of one uninterrupted run.
+:mod:`roadevo.trial.engine`), the final files are those of one uninterrupted run.
 
 This module imports nothing that loads Numba at import time: a local worker unpickles its task
 functions from here, and must set ``NUMBA_NUM_THREADS`` before Numba reads it. For the same

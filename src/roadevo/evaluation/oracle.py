@@ -14,10 +14,10 @@ import numpy as np
 from roadevo._random import noise_channel_value, uniform_at_numpy
 from roadevo.camera.sensor import sense_numpy
 from roadevo.controller.ctrnn import N_HIDDEN, N_INPUTS, decode, euler_step, motor_and_colour, outputs
-from roadevo.evolution.engine import NONFINITE_TRIAL_FITNESS, TRACE_COLUMNS, Environment, TrialEngine, TrialSettings
-from roadevo.evolution.fitness import trial_fitness, wheel_term
 from roadevo.robot.kinematics import differential_drive
 from roadevo.scene.road import tile_at
+from roadevo.trial.engine import NONFINITE_TRIAL_FITNESS, TRACE_COLUMNS, Environment, TrialEngine, TrialSettings
+from roadevo.trial.fitness import trial_fitness, wheel_term
 
 
 def oracle_trial(genome: np.ndarray, env: Environment, settings: TrialSettings = TrialSettings()):

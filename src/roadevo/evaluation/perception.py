@@ -17,9 +17,9 @@ import numpy as np
 
 from roadevo.evaluation.agents import Agent, run_config
 from roadevo.evaluation.postevaluation import ENV_CHUNK, Test1Trial, postevaluation_settings, test1_suite
-from roadevo.evolution.engine import TRACE_COLUMNS, TrialEngine
 from roadevo.scene.scenes import colour_scene
 from roadevo.scene.world_map import MapBuffer
+from roadevo.trial.engine import TRACE_COLUMNS, TrialEngine
 
 NOISE_WEIGHT_LIMIT = 0.2
 """Largest mean noise-channel weight, in every scene, of an agent counted as perceiving dynamically."""

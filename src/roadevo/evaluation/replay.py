@@ -11,9 +11,9 @@ import numpy as np
 
 from roadevo.camera.camera import Camera
 from roadevo.errors import TextureError
-from roadevo.evolution.engine import TRACE_COLUMNS, Environment, TrialEngine, TrialSettings
 from roadevo.scene.road import Road, load_road, random_road
 from roadevo.scene.scenes import Scene, colour_scene, texture_scene
+from roadevo.trial.engine import TRACE_COLUMNS, Environment, TrialEngine, TrialSettings
 
 
 def make_scene(scene: int | None = None, road_texture: str | None = None, ground_texture: str | None = None, texture_seed: int = 0) -> Scene:

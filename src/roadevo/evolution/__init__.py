@@ -1,1 +1,1 @@
-"""Evolution: fitness, the genetic algorithm, the batched trial engine and the run loop."""
+"""Evolution: the generation loop, its records and checkpoints."""

@@ -30,12 +30,12 @@ import numpy as np
 from roadevo.config import ExperimentConfig, config_to_toml, load_config
 from roadevo.controller.ctrnn import N_GENES
 from roadevo.errors import RunDirError
-from roadevo.evolution.engine import Environment, TrialEngine, TrialSettings
 from roadevo.evolution.ga import rank
 from roadevo.optim import Optimizer, get_optimizer
 from roadevo.scene.road import random_road
 from roadevo.scene.scenes import colour_scene
 from roadevo.scene.world_map import MapBuffer
+from roadevo.trial.engine import Environment, TrialEngine, TrialSettings
 
 STREAM_INITIAL, STREAM_ENVIRONMENTS, STREAM_BREEDING, STREAM_ASK = 0, 1, 2, 3
 """Generator streams: the optimiser's ``init``, the environments, its ``tell``, its ``ask``."""

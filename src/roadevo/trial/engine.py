@@ -28,11 +28,11 @@ from roadevo.controller.ctrnn import (
     BIAS_HIDDEN_START, BIAS_INPUT, BIAS_OUTPUT, GAIN, LEFT_MINUS, LEFT_PLUS, N_GENES, N_HIDDEN, N_INPUTS, N_OUTPUTS, OUT_ALPHA,
     OUT_BETA, OUT_GAMMA, RIGHT_MINUS, RIGHT_PLUS, TAU_START, W_HH_START, W_IN_START, W_OUT_START, GeneRanges, decode_batch,
 )
-from roadevo.evolution.fitness import NONFINITE_TRIAL_FITNESS, FitnessParams, trial_fitness_jit, wheel_term_jit
 from roadevo.robot.kinematics import RobotParams, differential_drive_jit
 from roadevo.scene.road import ON_ROAD_RADIUS_M, Road
 from roadevo.scene.scenes import Scene
 from roadevo.scene.world_map import MapBuffer
+from roadevo.trial.fitness import NONFINITE_TRIAL_FITNESS, FitnessParams, trial_fitness_jit, wheel_term_jit
 
 TRACE_STATE = ("t", "x", "y", "heading", "s_left", "s_right", "alpha", "beta", "gamma", "on_road", "tile")
 TRACE_COLUMNS = TRACE_STATE + tuple(f"sensor_{i}" for i in range(N_INPUTS))

@@ -1,6 +1,6 @@
 import math
 
-from roadevo.evolution.fitness import trial_fitness, wheel_term
+from roadevo.trial.fitness import trial_fitness, wheel_term
 
 
 def test_wheel_term_equation_6():

@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 
 from roadevo.evaluation.oracle import oracle_trial
-from roadevo.evolution.engine import Environment, TrialEngine, TrialSettings
 from roadevo.scene.road import bend_road, straight_road
 from roadevo.scene.scenes import colour_scene
+from roadevo.trial.engine import Environment, TrialEngine, TrialSettings
 from tests.helpers import straight_driver_genome
 
 
@@ -146,8 +146,8 @@ def test_owners_of_the_choices_and_the_radius():
     (the engine's modes, the sensor's presets, the road's radius), in the owners' order."""
     from roadevo.camera.sensor import PRESETS
     from roadevo.config import CHOICES, TrialConfig
-    from roadevo.evolution.engine import PERCEPTION_MODES
     from roadevo.scene.road import ON_ROAD_RADIUS_M
+    from roadevo.trial.engine import PERCEPTION_MODES
 
     assert CHOICES["trial.perception"] == tuple(PERCEPTION_MODES)
     assert CHOICES["trial.sensor_preset"] == tuple(PRESETS)
@@ -156,7 +156,7 @@ def test_owners_of_the_choices_and_the_radius():
 
 def test_genome_layout_and_kernel_slots_follow_the_network_shape():
     from roadevo.controller import ctrnn
-    from roadevo.evolution import engine
+    from roadevo.trial import engine
 
     parts = [ctrnn.W_IN, ctrnn.W_HH, ctrnn.W_OUT, ctrnn.TAU, ctrnn.BIAS_HIDDEN]
     sizes = [ctrnn.N_INPUTS * ctrnn.N_HIDDEN, ctrnn.N_HIDDEN**2, ctrnn.N_HIDDEN * ctrnn.N_OUTPUTS, ctrnn.N_HIDDEN, ctrnn.N_HIDDEN]
@@ -176,7 +176,7 @@ def test_a_second_process_loads_the_kernels_from_numbas_disk_cache():
     import sys
 
     probe = ("import numpy as np\n"
-             "from roadevo.evolution.engine import Environment, TrialEngine, _run_trials\n"
+             "from roadevo.trial.engine import Environment, TrialEngine, _run_trials\n"
              "from roadevo.scene.road import straight_road\n"
              "from roadevo.scene.scenes import colour_scene\n"
              "TrialEngine([Environment(colour_scene(1), straight_road(5), 0.0, 1)]).run(np.full((1, 243), 0.5), max_steps=5)\n"
