@@ -17,8 +17,8 @@ import numpy as np
 
 from roadevo.config import ExperimentConfig
 from roadevo.controller import ctrnn
-from roadevo.evolution.ga import initial_population, next_generation
 from roadevo.evolution.run import draw_environments, rng_for, trial_settings
+from roadevo.optim.ga_operators import initial_population, next_generation
 from roadevo.scene.road import straight_road
 from roadevo.scene.scenes import colour_scene
 from roadevo.scene.world_map import MapBuffer

@@ -19,8 +19,8 @@ from roadevo.camera.camera import Camera
 from roadevo.camera.sensor import PRESETS
 from roadevo.controller.ctrnn import LEGACY_GENE_KEYS, GeneRanges
 from roadevo.errors import ConfigError
-from roadevo.evolution.ga import SELECTION_SCHEMES, GAParams
 from roadevo.optim import OPTIMIZER_NAMES, OptimizerConfig
+from roadevo.optim.ga_operators import SELECTION_SCHEMES, GAParams
 from roadevo.robot.kinematics import RobotParams
 from roadevo.scene.road import ON_ROAD_RADIUS_M
 from roadevo.trial.engine import PERCEPTION_MODES

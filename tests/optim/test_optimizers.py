@@ -11,9 +11,9 @@ import pytest
 
 from roadevo.config import ExperimentConfig, config_from_dict, load_config
 from roadevo.errors import ConfigError, OptionalDependencyError
-from roadevo.evolution.ga import GAParams, initial_population, next_generation
 from roadevo.optim import OPTIMIZER_NAMES as ALL_NAMES
 from roadevo.optim import get_optimizer
+from roadevo.optim.ga_operators import GAParams, initial_population, next_generation
 
 # CI installs cmaes (the test extra); without it the CMA-ES cases are skipped, not failed
 OPTIMIZER_NAMES = [pytest.param(n, marks=pytest.mark.skipif(n == "cma-es" and find_spec("cmaes") is None, reason="needs cmaes"))

@@ -30,8 +30,8 @@ import numpy as np
 from roadevo.config import ExperimentConfig, config_to_toml, load_config
 from roadevo.controller.ctrnn import N_GENES
 from roadevo.errors import RunDirError
-from roadevo.evolution.ga import rank
 from roadevo.optim import Optimizer, get_optimizer
+from roadevo.optim.ga_operators import rank
 from roadevo.scene.road import random_road
 from roadevo.scene.scenes import colour_scene
 from roadevo.scene.world_map import MapBuffer

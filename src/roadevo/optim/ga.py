@@ -1,4 +1,4 @@
-"""The paper's genetic algorithm (:mod:`roadevo.evolution.ga`) through the ask/tell interface.
+"""The paper's genetic algorithm (:mod:`roadevo.optim.ga_operators`) through the ask/tell interface.
 
 Its state between ``tell`` and ``ask`` is the next population; ``ask`` hands it out and keeps
 nothing (the run holds the population it evaluates), ``tell`` breeds the next one from it.
@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from roadevo.evolution.ga import GAParams, initial_population, next_generation
+from roadevo.optim.ga_operators import GAParams, initial_population, next_generation
 from roadevo.optim.interface import Optimizer
 
 
@@ -25,7 +25,7 @@ def ask(*, rng: np.random.Generator, state: dict, params: GAParams) -> tuple[np.
 
 
 def tell(*, rng: np.random.Generator, state: dict, population: np.ndarray, fitness: np.ndarray, params: GAParams) -> dict:
-    """Elites, then children of the best parents (:func:`roadevo.evolution.ga.next_generation`)."""
+    """Elites, then children of the best parents (:func:`roadevo.optim.ga_operators.next_generation`)."""
     return {"population": next_generation(rng, population, fitness, params)}
 
 

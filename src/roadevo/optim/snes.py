@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from roadevo.evolution.ga import rank
+from roadevo.optim.ga_operators import rank
 from roadevo.optim.interface import Optimizer
 
 

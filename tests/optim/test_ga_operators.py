@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from roadevo.evolution.ga import (
+from roadevo.optim.ga_operators import (
     GAParams, gaussian_mutation, linear_ranking_probabilities, next_generation, one_point_crossover, rank, select_parents,
 )
 
@@ -100,7 +100,7 @@ def test_same_seed_same_bits(seed):
 
 # --- proportional-above-baseline selection (the lab's roulette, READING.md) -------------------
 
-from roadevo.evolution.ga import proportional_above_baseline_probabilities  # noqa: E402
+from roadevo.optim.ga_operators import proportional_above_baseline_probabilities  # noqa: E402
 
 
 def test_proportional_above_baseline_by_hand():
