@@ -34,7 +34,7 @@ import numpy as np
 
 from roadevo.evaluation.campaign import run_campaign, spec_from_dict
 from roadevo.evaluation.multirun import Backend
-from roadevo.evolution.run import read_generations
+from roadevo.evolution.rundir import read_generations
 
 
 def _spec(runs: int, generations: int):

@@ -27,7 +27,7 @@ import numpy as np  # noqa: E402
 from roadevo.evaluation.outcomes import (  # noqa: E402
     BLIND_DRIVER_CEILING, ESCAPE_WINDOW, FOLLOWER_FITNESS, rank_sum_test, run_outcome, running_mean, wilson_interval,
 )
-from roadevo.evolution.run import BEST_GENOMES_FILE, CHECKPOINT_FILE, CONFIG_FILE, GENERATIONS_FILE, read_generations  # noqa: E402
+from roadevo.evolution.rundir import BEST_GENOMES_FILE, CHECKPOINT_FILE, CONFIG_FILE, GENERATIONS_FILE, read_generations  # noqa: E402
 
 
 BASELINE = "first"

@@ -45,8 +45,8 @@ _PUBLIC = {
     "Outcomes": "roadevo.evaluation.postevaluation",
     # evolution and optimisers
     "evolve": "roadevo.evolution.run",
-    "read_generations": "roadevo.evolution.run",
-    "load_best_genomes": "roadevo.evolution.run",
+    "read_generations": "roadevo.evolution.rundir",
+    "load_best_genomes": "roadevo.evolution.rundir",
     "get_optimizer": "roadevo.optim",
     "OPTIMIZER_NAMES": "roadevo.optim",
 }

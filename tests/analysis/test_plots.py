@@ -9,7 +9,8 @@ from roadevo.cli.main import main
 from roadevo.config import config_from_dict
 from roadevo.evaluation import postevaluation as pe
 from roadevo.evaluation.agents import load_agent
-from roadevo.evolution.run import evolve, read_generations
+from roadevo.evolution.run import evolve
+from roadevo.evolution.rundir import read_generations
 
 
 @pytest.fixture(scope="module")

@@ -4,7 +4,8 @@ import pytest
 from roadevo.config import config_from_dict, load_config
 from roadevo.errors import RunDirError
 from roadevo.evaluation.multirun import Backend, evolve_many, local_layout
-from roadevo.evolution.run import evolve, read_generations
+from roadevo.evolution.run import evolve
+from roadevo.evolution.rundir import read_generations
 
 TINY = {
     "seed": 4,

@@ -27,7 +27,8 @@ from roadevo.errors import OutputError, RunDirError
 from roadevo.evaluation import postevaluation as pe
 from roadevo.evaluation.agents import Agent, load_agent, run_config, run_label
 from roadevo.evaluation.replay import make_road, make_scene, replay
-from roadevo.evolution.run import read_generations, trial_settings
+from roadevo.evolution.run import trial_settings
+from roadevo.evolution.rundir import read_generations
 from roadevo.scene.road import Road
 from roadevo.scene.scenes import CHANNELS, colour_scene
 from roadevo.trial.engine import TRACE_COLUMNS, Environment, TrialEngine

@@ -19,7 +19,7 @@ from roadevo.analysis.plots import fitness_curves_figure
 from roadevo.errors import OutputError, RunDirError
 from roadevo.evaluation.agents import load_agent, run_config, run_label
 from roadevo.evaluation.postevaluation import TEST1_SCENES, Test1Trial, check_unique_labels, evaluate_agents, test1_suite
-from roadevo.evolution.run import read_generations
+from roadevo.evolution.rundir import read_generations
 
 SOLVED_PCT = 50.0
 """A scene counts as solved when the run's best agent succeeds in at least this % of its Test I trials."""

@@ -8,7 +8,7 @@ from pathlib import Path
 from roadevo.cli.campaign_cmd import add_backend_arguments, backend_from_args
 from roadevo.config import ExperimentConfig, config_from_dict, config_to_dict, load_config
 from roadevo.errors import ConfigError
-from roadevo.evolution.run import run_dir_name
+from roadevo.evolution.rundir import run_dir_name
 
 
 def register(sub) -> None:

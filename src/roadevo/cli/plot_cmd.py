@@ -46,7 +46,7 @@ def register(sub) -> None:
 
 def run(args) -> int:
     from roadevo.analysis.plots import PLOT_KINDS, make_plots
-    from roadevo.evolution.run import require_run_dir
+    from roadevo.evolution.rundir import require_run_dir
 
     kinds = tuple(k.strip() for k in args.what.split(",") if k.strip())
     bad = [k for k in kinds if k not in PLOT_KINDS]

@@ -11,7 +11,7 @@ import numpy as np
 from roadevo.config import ExperimentConfig, load_config
 from roadevo.controller.ctrnn import N_GENES
 from roadevo.errors import GenomeError, RunDirError
-from roadevo.evolution.run import BEST_GENOMES_FILE, CONFIG_FILE, RUN_DIR_PREFIX, load_best_genomes, read_generations
+from roadevo.evolution.rundir import BEST_GENOMES_FILE, CONFIG_FILE, RUN_DIR_PREFIX, load_best_genomes, read_generations
 
 
 @dataclass(frozen=True)

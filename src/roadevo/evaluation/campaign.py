@@ -24,7 +24,7 @@ from roadevo.errors import CampaignError, ConfigError, OutputError
 from roadevo.evaluation.multirun import Backend, PlannedRun, RunSummary, execute_runs
 from roadevo.evaluation.outcomes import BLIND_DRIVER_CEILING, ESCAPE_WINDOW, FOLLOWER_FITNESS, run_outcome as records_outcome
 from roadevo.evaluation.outcomes import wilson_interval
-from roadevo.evolution.run import run_dir_name
+from roadevo.evolution.rundir import run_dir_name
 
 SPEC_FILE = "campaign.toml"
 """The resolved spec, saved in the campaign directory when it starts."""
@@ -214,9 +214,9 @@ def claim_directory(spec: CampaignSpec, out: Path) -> None:
         raise CampaignError(f"{out}: not empty and holds no {SPEC_FILE}: not a campaign directory; give another --out")
     try:
         out.mkdir(parents=True, exist_ok=True)
-        from roadevo.evolution.run import _atomic_write_bytes
+        from roadevo.evolution.rundir import atomic_write_bytes
 
-        _atomic_write_bytes(path, _resolved_toml(spec).encode())
+        atomic_write_bytes(path, _resolved_toml(spec).encode())
     except OSError as e:
         raise OutputError(f"{out}: cannot create the campaign directory ({e.strerror})") from None
 
@@ -236,7 +236,7 @@ def post_done(run: Path, post: PostSteps) -> bool:
 def campaign_plan(spec: CampaignSpec, out: Path) -> tuple[list[PlannedRun], set[int], list[int]]:
     """The runs (variant by variant, seed by seed), the indices of those finished (evolution
     and post-steps), and the generations each has recorded."""
-    from roadevo.evolution.run import CHECKPOINT_FILE, GENERATIONS_FILE
+    from roadevo.evolution.rundir import CHECKPOINT_FILE, GENERATIONS_FILE
 
     post = asdict(spec.post) if (spec.post.test1_top or spec.post.test2_roads) else None
     plan, finished, done = [], set(), []
@@ -307,7 +307,7 @@ def run_campaign(spec: CampaignSpec, out: str | Path, backend: Backend = Backend
 
 def summary_of(run: Path, seed: int) -> RunSummary:
     """The summary of a finished run, from its files."""
-    from roadevo.evolution.run import read_generations
+    from roadevo.evolution.rundir import read_generations
 
     rows = read_generations(run)
     best = max(rows, key=lambda r: r["best_fitness"])
@@ -341,7 +341,7 @@ def run_outcome(variant: str, seed: int, run: Path) -> dict:
     from roadevo.analysis import tables
     from roadevo.analysis.report import SOLVED_PCT
     from roadevo.evaluation.postevaluation import TEST1_SCENES
-    from roadevo.evolution.run import read_generations
+    from roadevo.evolution.rundir import read_generations
 
     rows = read_generations(run)
     best = max(rows, key=lambda r: r["best_fitness"])

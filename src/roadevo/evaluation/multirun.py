@@ -103,7 +103,8 @@ def execute_run(run: PlannedRun, generations: int | None, report: Callable) -> R
     post-steps. ``report(kind, index, *values)``: 'start'; 'gen' with generations done, total and
     best fitness; 'done'. Safe to repeat after a kill at any point."""
     from roadevo.config import config_from_dict
-    from roadevo.evolution.run import CONFIG_FILE, evolve
+    from roadevo.evolution.run import evolve
+    from roadevo.evolution.rundir import CONFIG_FILE
 
     cfg = None if run.config is None else config_from_dict(run.config, f"{run.out}")
     resume = cfg is None or (run.out / CONFIG_FILE).exists()
@@ -145,7 +146,7 @@ def _saved_generations(out: Path) -> int:
     """The length of the run saved in ``out`` (for the progress bar, before it reports)."""
     import tomllib
 
-    from roadevo.evolution.run import CONFIG_FILE
+    from roadevo.evolution.rundir import CONFIG_FILE
 
     try:
         return int(tomllib.loads((out / CONFIG_FILE).read_text()).get("generations", 0))
@@ -346,7 +347,7 @@ def _run_plan(cfg: ExperimentConfig, out_root: Path, n_runs: int, resume: bool) 
     """The runs of the set; refuses, before anything starts, to overwrite a run that exists
     when not resuming."""
     from roadevo.config import config_from_dict, config_to_dict
-    from roadevo.evolution.run import CHECKPOINT_FILE, CHECKPOINT_PREV_FILE, CONFIG_FILE, RUN_DIR_PREFIX, run_dir_name
+    from roadevo.evolution.rundir import CHECKPOINT_FILE, CHECKPOINT_PREV_FILE, CONFIG_FILE, RUN_DIR_PREFIX, run_dir_name
 
     if n_runs < 1:
         raise ConfigError(f"--runs must be >= 1, got {n_runs}")

@@ -54,7 +54,7 @@ def running_mean(x: np.ndarray, window: int) -> np.ndarray:
 
 
 def run_outcome(records: list[dict], window: int = ESCAPE_WINDOW) -> RunOutcome:
-    """Outcome of one run from its generations.csv rows (``roadevo.evolution.run.read_generations``)."""
+    """Outcome of one run from its generations.csv rows (``roadevo.evolution.rundir.read_generations``)."""
     if not records:
         raise ValueError("a run with no generations has no outcome")
     mean = np.array([r["mean_fitness"] for r in records])

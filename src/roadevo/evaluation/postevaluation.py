@@ -31,7 +31,8 @@ from roadevo.camera.camera import Camera
 from roadevo.config import ExperimentConfig
 from roadevo.errors import OutputError, RunDirError, UsageError
 from roadevo.evaluation.agents import Agent, load_agent, run_config, run_label, validate_genome
-from roadevo.evolution.run import BEST_GENOMES_FILE, load_best_genomes, read_generations, trial_settings
+from roadevo.evolution.run import trial_settings
+from roadevo.evolution.rundir import BEST_GENOMES_FILE, load_best_genomes, read_generations
 from roadevo.scene.road import Road, bend_road, random_road, straight_road
 from roadevo.scene.scenes import colour_scene, texture_scene
 from roadevo.scene.texture import TEXTURE_NAMES

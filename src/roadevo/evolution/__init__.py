@@ -1,1 +1,1 @@
-"""Evolution: the generation loop, its records and checkpoints."""
+"""Evolution: the generation loop (``run.py``) and the run-directory format it writes (``rundir.py``)."""

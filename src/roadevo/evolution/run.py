@@ -1,4 +1,4 @@
-"""An evolutionary run: the generation loop, its records, and atomic checkpoints.
+"""An evolutionary run: the generation loop and its records.
 
 Every random draw of generation g comes from a generator seeded by
 (seed, stream, g) through ``SeedSequence``: the optimiser's start, the
@@ -6,21 +6,14 @@ environments of each generation, its ``tell`` (the GA's breeding) and its ``ask`
 A run's state is therefore just (next generation, the population it evaluates, the
 optimiser's state arrays, records), and resuming from a checkpoint continues exactly
 where an uninterrupted run would have been, whichever optimiser (:mod:`roadevo.optim`).
+The files of a run directory and its atomic checkpoints are :mod:`roadevo.evolution.rundir`.
 """
 
 from __future__ import annotations
 
-import csv
 import dataclasses
-import hashlib
-import io
 import math
-import os
-import sys
 import time
-import zipfile
-import zlib
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
@@ -30,6 +23,8 @@ import numpy as np
 from roadevo.config import ExperimentConfig, config_to_toml, load_config
 from roadevo.controller.ctrnn import N_GENES
 from roadevo.errors import RunDirError
+from roadevo.evolution.rundir import (CHECKPOINT_FILE, CHECKPOINT_PREV_FILE, CONFIG_FILE, GENERATIONS_FILE, RunState,
+                                      atomic_write_bytes, load_checkpoint, read_generations, require_run_dir, save_checkpoint)
 from roadevo.optim import Optimizer, get_optimizer
 from roadevo.optim.ga_operators import rank
 from roadevo.scene.road import random_road
@@ -39,30 +34,6 @@ from roadevo.trial.engine import Environment, TrialEngine, TrialSettings
 
 STREAM_INITIAL, STREAM_ENVIRONMENTS, STREAM_BREEDING, STREAM_ASK = 0, 1, 2, 3
 """Generator streams: the optimiser's ``init``, the environments, its ``tell``, its ``ask``."""
-
-CONFIG_FILE = "config.toml"
-GENERATIONS_FILE = "generations.csv"
-BEST_GENOMES_FILE = "best_genomes.npy"
-CHECKPOINT_FILE = "checkpoint.npz"
-RUN_DIR_PREFIX = "seed-"
-"""A run directory's name is the prefix and the run's seed (``seed-S``), as ``evolve --runs`` and campaigns name them."""
-
-
-def run_dir_name(seed: int) -> str:
-    """The name of seed ``seed``'s run directory: ``seed-S``."""
-    return f"{RUN_DIR_PREFIX}{seed}"
-
-
-def require_run_dir(path: str | Path, needs: str = GENERATIONS_FILE) -> Path:
-    """``path`` as a Path when it is a run directory holding the file ``needs``; otherwise
-    RunDirError naming the path and what is missing (every command's one message for it)."""
-    p = Path(path)
-    if not p.is_dir():
-        raise RunDirError(f"{p}: no such run directory")
-    if not (p / needs).is_file():
-        unsaved = "" if needs == CONFIG_FILE else ", or the run has not saved yet"
-        raise RunDirError(f"{p}: no {needs} (not a run directory{unsaved})")
-    return p
 
 
 def rng_for(cfg: ExperimentConfig, stream: int, generation: int) -> np.random.Generator:
@@ -92,22 +63,6 @@ def draw_environments(cfg: ExperimentConfig, generation: int) -> list[Environmen
     return envs
 
 
-@dataclass
-class RunState:
-    """What a checkpoint holds."""
-
-    next_generation: int
-    population: np.ndarray
-    """The genomes generation ``next_generation`` evaluates (the optimiser's last ``ask``)."""
-    records: list[dict] = field(default_factory=list)
-    best_genomes: list[np.ndarray] = field(default_factory=list)
-    optimizer_state: dict[str, np.ndarray] = field(default_factory=dict)
-    """The optimiser's state after that ``ask`` (saved as ``optimizer.KEY`` in the checkpoint)."""
-
-
-OPTIMIZER_PREFIX = "optimizer."
-
-
 def initial_state(cfg: ExperimentConfig) -> RunState:
     """Generation 0 of a run: the optimiser started and asked for its first population."""
     opt = get_optimizer(cfg.optimizer.name)
@@ -117,13 +72,6 @@ def initial_state(cfg: ExperimentConfig) -> RunState:
     return RunState(0, population, optimizer_state=state)
 
 
-def record_columns(cfg: ExperimentConfig) -> list[str]:
-    cols = ["generation", "best_fitness", "mean_fitness", "std_fitness", "median_fitness", "worst_fitness", "best_index"]
-    cols += [f"best_scene{s}_fitness" for s in cfg.environments.scenes]
-    cols += ["nonfinite_trials", "seconds"]
-    return cols
-
-
 def run_generation(cfg: ExperimentConfig, generation: int, population: np.ndarray, map_buffer: MapBuffer | None = None):
     """Evaluate ``population`` on the generation's environments: (individual fitness, results, environments).
     ``map_buffer``: reusable storage for the generation's world maps (see :class:`MapBuffer`)."""
@@ -131,176 +79,6 @@ def run_generation(cfg: ExperimentConfig, generation: int, population: np.ndarra
     engine = TrialEngine(envs, trial_settings(cfg), cfg.camera, map_buffer)
     results = engine.run(population)
     return results.individual_fitness(), results, envs
-
-
-def _atomic_write_bytes(path: Path, data: bytes) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    with open(tmp, "wb") as f:
-        f.write(data)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
-
-
-def _csv_text(columns: list[str], records: list[dict]) -> str:
-    buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=columns, lineterminator="\n")
-    w.writeheader()
-    for r in records:
-        w.writerow({k: (repr(v) if isinstance(v, float) else v) for k, v in r.items()})
-    return buf.getvalue()
-
-
-CHECKPOINT_PREV_FILE = "checkpoint.prev.npz"
-"""The checkpoint before the latest: a damaged latest one falls back to it."""
-CHECKPOINT_DAMAGED_FILE = "checkpoint.damaged.npz"
-"""Where a damaged latest checkpoint is moved once the previous one took over (kept for inspection)."""
-_CHECKPOINT_ARRAYS = ("next_generation", "population", "records", "best_genomes")
-
-
-def _checkpoint_checksum(arrays: dict[str, np.ndarray]) -> str:
-    """SHA-256 over the checkpoint's arrays (name, dtype, shape and bytes of each): catches damage
-    that still reads as a valid zip and array, such as bytes overwritten in place."""
-    h = hashlib.sha256()
-    for name in (*_CHECKPOINT_ARRAYS, *sorted(k for k in arrays if k.startswith(OPTIMIZER_PREFIX))):
-        a = np.ascontiguousarray(arrays[name])
-        h.update(f"{name}:{a.dtype.str}:{a.shape};".encode())
-        h.update(a.tobytes())
-    return h.hexdigest()
-
-
-def save_checkpoint(out: Path, cfg: ExperimentConfig, state: RunState) -> None:
-    """Write generations.csv, best_genomes.npy and the checkpoint, each atomically (temp + rename).
-    The checkpoint goes last: whatever it says was done is already on disk in the other two.
-
-    The checkpoint being replaced becomes checkpoint.prev.npz, so a latest checkpoint damaged
-    later (disk, copy, hand) costs only the generations since the one before it."""
-    _atomic_write_bytes(out / GENERATIONS_FILE, _csv_text(record_columns(cfg), state.records).encode())
-    buf = io.BytesIO()
-    np.save(buf, np.array(state.best_genomes).reshape(-1, N_GENES))
-    _atomic_write_bytes(out / BEST_GENOMES_FILE, buf.getvalue())
-    arrays = {
-        "next_generation": np.array(state.next_generation, dtype=np.int64),
-        "population": np.asarray(state.population),
-        "records": np.array([[r[c] for c in record_columns(cfg)] for r in state.records], dtype=np.float64).reshape(len(state.records), -1),
-        "best_genomes": np.array(state.best_genomes).reshape(-1, N_GENES),
-        **{OPTIMIZER_PREFIX + k: v for k, v in state.optimizer_state.items()},
-    }
-    buf = io.BytesIO()
-    np.savez(buf, **arrays, checksum=np.array(_checkpoint_checksum(arrays)))
-    latest, tmp = out / CHECKPOINT_FILE, out / (CHECKPOINT_FILE + ".tmp")
-    with open(tmp, "wb") as f:
-        f.write(buf.getvalue())
-        f.flush()
-        os.fsync(f.fileno())
-    # a kill between these two renames leaves only the previous checkpoint, which load_checkpoint takes
-    if latest.exists():
-        os.replace(latest, out / CHECKPOINT_PREV_FILE)
-    os.replace(tmp, latest)
-
-
-def _read_checkpoint(path: Path, cfg: ExperimentConfig, csv_rows: list[dict] | None) -> RunState:
-    """One checkpoint file, validated; RunDirError naming the file and the problem otherwise.
-    ``csv_rows``: the run's generations.csv (None when it is missing)."""
-    cols = record_columns(cfg)
-    try:
-        with np.load(path, allow_pickle=False) as z:
-            missing = [k for k in _CHECKPOINT_ARRAYS if k not in z.files]
-            if missing:
-                raise RunDirError(f"{path}: damaged checkpoint: no '{missing[0]}' array")
-            arrays = {k: z[k] for k in _CHECKPOINT_ARRAYS}
-            arrays.update({k: z[k] for k in z.files if k.startswith(OPTIMIZER_PREFIX)})
-            checksum = str(z["checksum"]) if "checksum" in z.files else None
-    except RunDirError:
-        raise
-    except FileNotFoundError:
-        raise RunDirError(f"{path}: missing") from None
-    except (OSError, ValueError, EOFError, zipfile.BadZipFile, zlib.error) as e:
-        raise RunDirError(f"{path}: damaged checkpoint, not a readable .npz ({type(e).__name__}: {e})") from None
-    if checksum is None:
-        # checkpoints written before checksums existed: still checked below for shape and range
-        print(f"roadevo: warning: {path}: no checksum (written by an older roadevo); checked for shape and range only",
-              file=sys.stderr)
-    elif checksum != _checkpoint_checksum(arrays):
-        raise RunDirError(f"{path}: damaged checkpoint: checksum mismatch (its arrays were changed after it was written)")
-    g = arrays["next_generation"]
-    if g.shape != () or g.dtype.kind not in "iu":
-        raise RunDirError(f"{path}: damaged checkpoint: 'next_generation' must be one integer, got {g.dtype} {g.shape}")
-    n = int(g)
-    if not 0 <= n <= cfg.generations:
-        raise RunDirError(f"{path}: checkpoint at generation {n} does not fit the run's {cfg.generations} generations (config.toml)")
-    population, population_key = _population_size(cfg)
-    expected = {"population": (population, N_GENES), "records": (n, len(cols)), "best_genomes": (n, N_GENES)}
-    for name, shape in expected.items():
-        if arrays[name].shape != shape:
-            raise RunDirError(f"{path}: checkpoint '{name}' has shape {arrays[name].shape}, expected {shape} "
-                              f"(generation {n}, {population_key} {population} in config.toml)")
-    for name in ("population", "best_genomes"):
-        a = arrays[name]
-        bad = ~np.isfinite(a) | (a < 0) | (a > 1)
-        if bad.any():
-            i, j = np.argwhere(bad)[0]
-            raise RunDirError(f"{path}: checkpoint '{name}' row {i} gene {j} = {float(a[i, j])!r}: genes must be finite and in [0, 1]")
-    if n and not np.array_equal(arrays["records"][:, 0], np.arange(n)):
-        raise RunDirError(f"{path}: checkpoint records are not generations 0..{n - 1}")
-    if n:
-        # generations.csv is written before the checkpoint: it holds at least the checkpoint's rows, the same ones
-        if csv_rows is None:
-            raise RunDirError(f"{path}: the checkpoint records {n} generations but {GENERATIONS_FILE} is missing")
-        if len(csv_rows) < n:
-            raise RunDirError(f"{path}: the checkpoint records {n} generations but {GENERATIONS_FILE} has only {len(csv_rows)} rows")
-        try:
-            written = np.array([[r[c] for c in cols] for r in csv_rows[:n]], dtype=np.float64)
-        except KeyError as e:
-            raise RunDirError(f"{path.parent / GENERATIONS_FILE}: no column {e}") from None
-        if not np.array_equal(written, arrays["records"], equal_nan=True):
-            row = int(np.flatnonzero(~np.all((written == arrays["records"]) | (np.isnan(written) & np.isnan(arrays["records"])), axis=1))[0])
-            raise RunDirError(f"{path}: generation {row} differs between the checkpoint and {GENERATIONS_FILE} (files from different runs?)")
-    records = []
-    for row in arrays["records"]:
-        rec = dict(zip(cols, row.tolist()))
-        for c in ("generation", "best_index", "nonfinite_trials"):
-            rec[c] = int(rec[c])
-        records.append(rec)
-    optimizer_state = {k[len(OPTIMIZER_PREFIX):]: v.copy() for k, v in arrays.items() if k.startswith(OPTIMIZER_PREFIX)}
-    return RunState(n, arrays["population"].copy(), records, list(arrays["best_genomes"]), optimizer_state)
-
-
-def _population_size(cfg: ExperimentConfig) -> tuple[int, str]:
-    """Genomes per generation of the run's optimiser, and the config key that sets it."""
-    name = cfg.optimizer.name
-    key = "ga.population" if name == "ga" else f"optimizer.{name.replace('-', '_')}.population"
-    opt = get_optimizer(name)
-    return opt.population_size(opt.params_of(cfg)), key
-
-
-def load_checkpoint(out: Path, cfg: ExperimentConfig) -> RunState:
-    """The latest valid checkpoint of run directory ``out``: checkpoint.npz or, when that one is
-    damaged or missing, checkpoint.prev.npz (said on stderr; the damaged file is kept as
-    checkpoint.damaged.npz). RunDirError naming each file and its problem when neither is usable."""
-    out = Path(out)
-    latest, prev = out / CHECKPOINT_FILE, out / CHECKPOINT_PREV_FILE
-    csv_rows = read_generations(out) if (out / GENERATIONS_FILE).exists() else None
-    try:
-        return _read_checkpoint(latest, cfg, csv_rows)
-    except RunDirError as e:
-        problem = str(e)
-    if not prev.exists():
-        if not latest.exists():
-            raise RunDirError(f"{latest}: no checkpoint to resume from (was this run started?)")
-        raise RunDirError(f"{problem}; no {CHECKPOINT_PREV_FILE} to fall back to: the run cannot be resumed exactly "
-                          f"(move {out} away to start it again)")
-    try:
-        state = _read_checkpoint(prev, cfg, csv_rows)
-    except RunDirError as e:
-        raise RunDirError(f"{out}: no usable checkpoint: {problem}; {e}") from None
-    if latest.exists():
-        os.replace(latest, out / CHECKPOINT_DAMAGED_FILE)  # so the next save keeps the good previous one
-        kept = f" (kept as {CHECKPOINT_DAMAGED_FILE})"
-    else:
-        kept = ""
-    print(f"roadevo: {problem}{kept}; resuming from {prev} at generation {state.next_generation}", file=sys.stderr)
-    return state
 
 
 def _generations_done(out: Path) -> int:
@@ -325,7 +103,7 @@ def prepare_run_dir(out: Path, cfg: ExperimentConfig | None, resume: bool, gener
             if generations < done:
                 raise RunDirError(f"{out}: cannot shorten the run to {generations} generations: {done} are done")
             saved = dataclasses.replace(saved, generations=generations)
-            _atomic_write_bytes(cfg_path, config_to_toml(saved).encode())
+            atomic_write_bytes(cfg_path, config_to_toml(saved).encode())
         if not (out / CHECKPOINT_FILE).exists() and not (out / CHECKPOINT_PREV_FILE).exists():
             done = _generations_done(out)
             if done:
@@ -340,7 +118,7 @@ def prepare_run_dir(out: Path, cfg: ExperimentConfig | None, resume: bool, gener
     if (out / CHECKPOINT_FILE).exists() or (out / CHECKPOINT_PREV_FILE).exists():
         raise RunDirError(f"{out}: already holds a run; use --resume to continue it or choose another --out")
     out.mkdir(parents=True, exist_ok=True)
-    _atomic_write_bytes(cfg_path, config_to_toml(cfg).encode())
+    atomic_write_bytes(cfg_path, config_to_toml(cfg).encode())
     return cfg, initial_state(cfg)
 
 
@@ -399,22 +177,3 @@ def _tell_ask(opt: Optimizer, params, cfg: ExperimentConfig, g: int, state: RunS
     told = opt.tell(rng=rng_for(cfg, STREAM_BREEDING, g), state=state.optimizer_state, population=state.population,
                     fitness=fitness, params=params)
     return opt.ask(rng=rng_for(cfg, STREAM_ASK, g + 1), state=told, params=params)
-
-
-def read_generations(run_dir: str | Path) -> list[dict]:
-    """Rows of a run's generations.csv as dicts of floats (generation as int)."""
-    path = require_run_dir(run_dir, GENERATIONS_FILE) / GENERATIONS_FILE
-    with open(path, newline="") as f:
-        rows = list(csv.DictReader(f))
-    try:
-        return [{k: (int(v) if k in ("generation", "best_index", "nonfinite_trials") else float(v)) for k, v in r.items()} for r in rows]
-    except (TypeError, ValueError) as e:
-        raise RunDirError(f"{path}: damaged: a row does not hold numbers in every column ({e})") from None
-
-
-def load_best_genomes(run_dir: str | Path) -> np.ndarray:
-    path = require_run_dir(run_dir, BEST_GENOMES_FILE) / BEST_GENOMES_FILE
-    g = np.load(path)
-    if g.ndim != 2 or g.shape[1] != N_GENES:
-        raise RunDirError(f"{path}: expected an array (generations, {N_GENES}), got {g.shape}")
-    return g
