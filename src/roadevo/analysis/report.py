@@ -16,6 +16,8 @@ from pathlib import Path
 import numpy as np
 
 from roadevo.analysis.plots import fitness_curves_figure
+from roadevo.analysis.postevaluation_files import (FIGURE4_CSV, FIGURE4_PNG, FIGURE6_CSV, FIGURE6_PNG, TABLE2_CSV, TABLE2_MD,
+                                                  TEST1_CSV, TEST2_CSV)
 from roadevo.errors import OutputError, RunDirError
 from roadevo.evaluation.agents import load_agent, run_config, run_label
 from roadevo.evaluation.postevaluation import TEST1_SCENES, Test1Trial, check_unique_labels, evaluate_agents, test1_suite
@@ -130,11 +132,11 @@ def build_report(run_dirs: list[str | Path], out: str | Path = "report.md", test
         f"colour scene (15 road shapes × 5 start headings). Success: it reaches the penultimate tile.\n",
         runs_markdown(rows, report_dir),
         _section("Test I", test1_dir, report_dir, [
-            ("table2.md", "Table 2, the top ten agents"), ("figure4.png", "Figure 4"),
-            ("test1.csv", "all trials"), ("table2.csv", "Table 2 as CSV"), ("figure4.csv", "Figure 4 data"),
+            (TABLE2_MD, "Table 2, the top ten agents"), (FIGURE4_PNG, "Figure 4"),
+            (TEST1_CSV, "all trials"), (TABLE2_CSV, "Table 2 as CSV"), (FIGURE4_CSV, "Figure 4 data"),
         ], "roadevo test1 RUN_DIR…"),
         _section("Test II", test2_dir, report_dir, [
-            ("figure6.png", "Figure 6"), ("test2.csv", "all trials"), ("figure6.csv", "Figure 6 data"),
+            (FIGURE6_PNG, "Figure 6"), (TEST2_CSV, "all trials"), (FIGURE6_CSV, "Figure 6 data"),
         ], "roadevo test2 AGENT…"),
     ])
     try:

@@ -50,7 +50,7 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from roadevo.evaluation.postevaluation import run_test1
+    from roadevo.analysis.postevaluation_files import run_test1
 
     files = run_test1(args.run_dirs, args.top, args.out, args.sensor_preset, args.quiet)
     if not args.quiet:

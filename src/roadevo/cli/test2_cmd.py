@@ -52,7 +52,7 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from roadevo.evaluation.postevaluation import run_test2
+    from roadevo.analysis.postevaluation_files import run_test2
 
     preset = None if args.sensor_preset == "run" else args.sensor_preset
     files = run_test2(args.agents, args.roads, args.out, preset, args.quiet)

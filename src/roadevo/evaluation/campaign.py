@@ -256,7 +256,7 @@ def campaign_plan(spec: CampaignSpec, out: Path) -> tuple[list[PlannedRun], set[
 def run_post_steps(run: Path, post: PostSteps) -> None:
     """The post-steps of one finished run, each skipped when complete already (its
     postevaluation.json is written last)."""
-    from roadevo.evaluation.postevaluation import run_test1, run_test2
+    from roadevo.analysis.postevaluation_files import run_test1, run_test2
 
     if post.test1_top and not (run / TEST1_DIR / POSTEVALUATION_JSON).exists():
         run_test1([run], post.test1_top, run / TEST1_DIR, quiet=True)

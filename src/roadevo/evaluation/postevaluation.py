@@ -1,5 +1,6 @@
 """The paper's post-evaluation: Test I (unseen road shapes and start headings) and Test II
-(texture pairs), the agents they evaluate, and the files they write.
+(texture pairs), the agents they evaluate, and the rows of their results (the files are
+written by :mod:`roadevo.analysis.postevaluation_files`).
 
 Both suites are pure functions of a seed: every agent of every run faces exactly the same
 trials. Their draws come from ``SeedSequence(seed, spawn_key=(tag, stream))``, which hashes
@@ -15,7 +16,6 @@ when it succeeded.
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass
 from dataclasses import replace as dc_replace
@@ -25,11 +25,9 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from roadevo import __version__
-from roadevo.analysis import figures, tables
 from roadevo.camera.camera import Camera
 from roadevo.config import ExperimentConfig
-from roadevo.errors import OutputError, RunDirError, UsageError
+from roadevo.errors import RunDirError, UsageError
 from roadevo.evaluation.agents import Agent, load_agent, run_config, run_label, validate_genome
 from roadevo.evolution.run import trial_settings
 from roadevo.evolution.rundir import BEST_GENOMES_FILE, load_best_genomes, read_generations
@@ -297,7 +295,7 @@ def check_unique_labels(agents: list[Agent]) -> None:
         seen[a.label] = a
 
 
-# --- files ------------------------------------------------------------------------------------
+# --- rows of the results tables --------------------------------------------------------------
 
 
 def trial_rows(agents: list[Agent], trials: list, outcomes: Outcomes) -> list[dict]:
@@ -310,79 +308,3 @@ def trial_rows(agents: list[Agent], trials: list, outcomes: Outcomes) -> list[di
                          "success": int(outcomes.success[i, j]), "tiles_reached": int(outcomes.tiles_reached[i, j]),
                          "tiles_traversed_pct": float(outcomes.traversed_pct[i, j]), "steps": int(outcomes.steps[i, j])})
     return rows
-
-
-def write_settings(out: Path, test: str, agents: list[Agent], n_trials: int, sensor_preset: str | None, **extra) -> Path:
-    """``postevaluation.json`` beside a test's results: what made them (version, agents, trials,
-    sensor preset: a name, or null for each run's own)."""
-    info = {"test": test, "roadevo_version": __version__, "trials_per_agent": n_trials, "sensor_preset": sensor_preset,
-            "agents": [{"label": a.label, "run": str(a.run_dir) if a.run_dir is not None else None, "generation": a.generation} for a in agents],
-            **extra}
-    path = out / "postevaluation.json"
-    path.write_text(json.dumps(info, indent=1) + "\n")
-    return path
-
-
-def _prepare_out(out: Path) -> Path:
-    out = Path(out)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as e:
-        raise OutputError(f"{out}: cannot create the output directory ({e.strerror})") from None
-    return out
-
-
-@dataclass(frozen=True)
-class Test1Files:
-    trials_csv: Path
-    table2_md: Path
-    table2_csv: Path
-    figure4_png: Path
-    figure4_csv: Path
-
-
-def run_test1(run_dirs: list[str | Path], top: int = 100, out: str | Path = "test1", sensor_preset: str | None = None,
-              quiet: bool = False) -> Test1Files:
-    """Test I of the ``top`` agents of each run: test1.csv, Table 2 (Markdown + CSV), Figure 4 (PNG + CSV)."""
-    agents = [a for d in run_dirs for a in select_test1_agents(d, top)]
-    check_unique_labels(agents)
-    out = _prepare_out(out)
-    trials = test1_suite()
-    outcomes = evaluate_agents(agents, trials, sensor_preset, progress=None if quiet else "Test I")
-    rows = trial_rows(agents, trials, outcomes)
-    files = Test1Files(out / "test1.csv", out / "table2.md", out / "table2.csv", out / "figure4.png", out / "figure4.csv")
-    tables.write_dicts(files.trials_csv, rows, TEST1_COLUMNS)
-    summaries = tables.summarise_agents(rows)
-    tables.write_table2(summaries[: tables.TABLE2_ROWS], files.table2_md, files.table2_csv)
-    best = tables.best_per_run(summaries)
-    fig4 = tables.figure4_data(rows, [s.agent for s in best])
-    tables.write_dicts(files.figure4_csv, fig4)
-    figures.figure4(fig4, files.figure4_png)
-    write_settings(out, "I", agents, len(trials), sensor_preset, top=top)
-    return files
-
-
-@dataclass(frozen=True)
-class Test2Files:
-    trials_csv: Path
-    figure6_png: Path
-    figure6_csv: Path
-
-
-def run_test2(agent_specs: list[str], n_roads: int = TEST2_ROADS, out: str | Path = "test2",
-              sensor_preset: str | None = TEST2_SENSOR_PRESET, quiet: bool = False) -> Test2Files:
-    """Test II of each agent: test2.csv and Figure 6 (PNG + CSV). ``sensor_preset``: None for
-    each run's own; by default :data:`TEST2_SENSOR_PRESET`."""
-    trials = test2_suite(n_roads)
-    agents = [parse_agent_spec(s) for s in agent_specs]
-    check_unique_labels(agents)
-    out = _prepare_out(out)
-    outcomes = evaluate_agents(agents, trials, sensor_preset, progress=None if quiet else "Test II")
-    rows = trial_rows(agents, trials, outcomes)
-    files = Test2Files(out / "test2.csv", out / "figure6.png", out / "figure6.csv")
-    tables.write_dicts(files.trials_csv, rows, TEST2_COLUMNS)
-    fig6 = tables.figure6_data(rows)
-    tables.write_dicts(files.figure6_csv, fig6)
-    figures.figure6(fig6, files.figure6_png)
-    write_settings(out, "II", agents, len(trials), sensor_preset, roads_per_pair=n_roads)
-    return files
