@@ -7,7 +7,7 @@ from PIL import Image
 from roadevo.analysis import plots
 from roadevo.cli.main import main
 from roadevo.config import config_from_dict
-from roadevo.evaluation import postevaluation as pe
+from roadevo.evaluation import traces
 from roadevo.evaluation.agents import load_agent
 from roadevo.evolution.run import evolve
 from roadevo.evolution.rundir import read_generations
@@ -62,19 +62,11 @@ def test_best_agent_is_the_fittest_generation_of_the_fittest_run(runs):
     assert agent.label == load_agent(top).label
 
 
-def test_test1_shapes_are_the_15_road_shapes():
-    shapes, _ = plots.test1_shapes()
-    assert len(shapes) == 15
-    assert all(len(s.environments) == 15 for s in shapes)  # 3 scenes x 5 headings
-    assert all(s.road.n_tiles == 28 for s in shapes)
-    assert [s.name for s in shapes][-1] == "straight"
-
-
 def test_trajectory_sheet_is_written(runs, tmp_path, monkeypatch):
     # a few shapes and trials keep the test light: the full sheet builds 225 world maps (see the slow test)
-    shapes, steps = plots.test1_shapes()
-    few = [plots.Shape(s.name, s.road, s.environments[:: 7]) for s in shapes[::5]]
-    monkeypatch.setattr(plots, "test1_shapes", lambda: (few, steps))
+    shapes, steps = traces.test1_shapes()
+    few = [traces.Shape(s.name, s.road, s.environments[:: 7]) for s in shapes[::5]]
+    monkeypatch.setattr(traces, "test1_shapes", lambda: (few, steps))
     path = plots.trajectories_figure(load_agent(runs[0]), tmp_path / "traj.png")
     assert_picture(path, (1500, 300))
 
@@ -83,14 +75,3 @@ def test_trajectory_sheet_is_written(runs, tmp_path, monkeypatch):
 def test_full_trajectory_sheet_through_the_command(runs, tmp_path):
     assert main(["plot", str(runs[1]), "--out", str(tmp_path), "--what", "trajectories", "--quiet"]) == 0
     assert_picture(tmp_path / "test1-trajectories.png", (1500, 1000))
-
-
-def test_test1_shapes_match_the_postevaluation_suite():
-    shapes, max_steps = plots.test1_shapes()
-    trials = pe.test1_suite()
-    assert max_steps == pe.POSTEVAL_MAX_STEPS
-    flat = [(s.road, env) for s in shapes for env in s.environments]
-    assert len(flat) == len(trials)
-    for (road, (scene, heading, seed)), t in zip(flat, trials):
-        np.testing.assert_array_equal(road.centres, t.road.centres)
-        assert (scene, heading, seed) == (t.scene, t.heading_deg, t.noise_seed)

@@ -11,6 +11,7 @@ from roadevo.analysis import video
 from roadevo.cli.main import main
 from roadevo.config import config_from_dict
 from roadevo.evaluation.replay import make_scene, read_trace
+from roadevo.evaluation.trial_record import record_trial
 from roadevo.evolution.run import evolve
 from roadevo.scene.road import bend_road, save_road, straight_road
 from roadevo.trial.engine import TRACE_COLUMNS, TrialSettings
@@ -54,7 +55,7 @@ def test_mp4_one_frame_per_step_and_frames_differ_where_the_robot_moves(files, t
     frames = read_frames(out)
     assert frames.shape == (25, H, W, 3)
     # the robot drives all the time: its camera view and its close-up change at every step
-    record = video.record_trial(np.load(d / "straight.npy"), make_scene(1), load(d / "straight.json"), steps=25)
+    record = record_trial(np.load(d / "straight.npy"), make_scene(1), load(d / "straight.json"), steps=25)
     drawer = video.FrameDrawer(record, DPI)
     for box in (drawer.box_cam, drawer.box_follow):
         r0, r1, c0, c1 = box
@@ -101,7 +102,7 @@ def test_video_trace_is_the_replay_trace(files, tmp_path, capsys):
 def test_running_fitness_ends_at_the_trial_fitness(files, road_file, heading):
     d, _ = files
     road = load(d / road_file)
-    rec = video.record_trial(straight_driver_genome(), make_scene(1), road, heading, 120, 3)
+    rec = record_trial(straight_driver_genome(), make_scene(1), road, heading, 120, 3)
     assert rec.fitness_so_far.shape == (rec.steps,)
     assert rec.fitness_so_far[-1] == pytest.approx(rec.summary["fitness"], rel=1e-12, abs=1e-9)
     if road_file == "bend.json":
@@ -117,7 +118,7 @@ def test_sensing_poses_and_raw_grids_are_what_the_controller_mixed(files):
     road = load(d / "straight.json")
     genome = np.random.default_rng(1).random(243)
     settings = TrialSettings()
-    rec = video.record_trial(genome, scene, road, -15.0, 30, 77, settings)
+    rec = record_trial(genome, scene, road, -15.0, 30, 77, settings)
     start = rec.sense_poses[0]
     assert start[0] == road.centres[0, 0] and start[1] == road.centres[0, 1]
     assert start[2] == road.headings[0] + math.radians(-15.0)

@@ -11,30 +11,30 @@ The "best agent" of a set of runs is the fittest individual of the fittest gener
 run with the highest best fitness (:func:`best_agent`); ``roadevo plot --each-run`` draws the
 agent figures for every run's own best agent.
 
-Figures are drawn on a bare ``Figure`` with the Agg canvas (no pyplot state, no display).
+The trials behind the agent figures are run by :mod:`roadevo.evaluation.traces`. Figures are
+drawn on a bare ``Figure`` with the Agg canvas (no pyplot state, no display).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from roadevo.analysis.style import CHANNEL_COLOURS, SCENE_COLOURS
+from roadevo.analysis.topdown import tile_outline
 from roadevo.errors import OutputError, RunDirError
 from roadevo.evaluation import postevaluation as pe
-from roadevo.evaluation.agents import Agent, load_agent, run_config, run_label
-from roadevo.evaluation.replay import make_road, make_scene, replay
-from roadevo.evolution.run import trial_settings
+from roadevo.evaluation.agents import Agent, load_agent, run_label
+from roadevo.evaluation.traces import colour_weight_trials, test1_traces
 from roadevo.evolution.rundir import read_generations
-from roadevo.scene.road import Road
-from roadevo.scene.scenes import CHANNELS, colour_scene
-from roadevo.trial.engine import TRACE_COLUMNS, Environment, TrialEngine
+from roadevo.scene.scenes import CHANNELS
+from roadevo.trial.engine import TRACE_COLUMNS
 
 COL = {name: i for i, name in enumerate(TRACE_COLUMNS)}
 PLOT_KINDS = ("fitness", "colour", "trajectories")
+
 
 def _save(fig, path: str | Path, dpi: int = 120) -> Path:
     from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -107,15 +107,11 @@ def colour_weights_figure(agent: Agent, path: str | Path, road_seed: int = 0, he
     each scene, and their means per scene: which channels the agent looks at where."""
     from matplotlib.figure import Figure
 
-    cfg = run_config(agent)
-    settings = trial_settings(cfg)
-    road = make_road(None, road_seed, cfg.environments.tiles, cfg.environments.bound_deg)
+    road, settings, trials = colour_weight_trials(agent, road_seed, heading_deg, steps, noise_seed, scenes)
     fig = Figure(figsize=(4.2 * len(scenes) + 3.2, 3.8), layout="constrained")
     axes = fig.subplots(1, len(scenes) + 1, gridspec_kw={"width_ratios": [4.2] * len(scenes) + [3.2]})
     means = []
-    for ax, s in zip(axes, scenes):
-        scene = make_scene(s, None, None, cfg.environments.texture_seed)
-        summary, trace = replay(agent.genome, scene, road, heading_deg, steps, noise_seed, settings, cfg.camera)
+    for ax, (scene, summary, trace) in zip(axes, trials):
         t = trace[:, COL["t"]]
         weights = trace[:, COL["alpha"] : COL["alpha"] + 3]
         means.append(np.nanmean(weights, axis=0))
@@ -139,8 +135,8 @@ def colour_weights_figure(agent: Agent, path: str | Path, road_seed: int = 0, he
     x = np.arange(len(scenes))
     for ch in range(3):
         ax.bar(x + (ch - 1) * 0.27, means[:, ch], width=0.27, color=CHANNEL_COLOURS[ch], label="αβγ"[ch])
-    for i, s in enumerate(scenes):  # mark the noise channel's bar
-        noise = colour_scene(s, cfg.environments.texture_seed).noise_channel
+    for i, (scene, _, _) in enumerate(trials):  # mark the noise channel's bar
+        noise = scene.noise_channel
         ax.text(i + (noise - 1) * 0.27, means[i, noise] + 0.02, "N", ha="center", fontsize=8, weight="bold")
     ax.set_xticks(x, [f"scene {s}" for s in scenes])
     ax.set_ylim(0, 1)
@@ -152,60 +148,6 @@ def colour_weights_figure(agent: Agent, path: str | Path, road_seed: int = 0, he
 
 
 # --- Test I trajectories -----------------------------------------------------------------------
-
-
-@dataclass(frozen=True, eq=False)
-class Shape:
-    """One Test I road shape and its trials (3 scenes × 5 headings)."""
-
-    name: str
-    road: Road
-    environments: list[tuple[int, float, int]]
-    """(scene, start heading in degrees, noise seed) per trial."""
-
-
-def test1_shapes() -> tuple[list[Shape], int]:
-    """The 15 road shapes of Test I with their trials, and the steps per trial: the
-    post-evaluation suite (same roads and noise seeds as ``roadevo test1``)."""
-    shapes: dict[int, Shape] = {}
-    for tr in pe.test1_suite():
-        key = id(tr.road)
-        if key not in shapes:
-            side = tr.first[:1].upper()
-            name = {"random": f"random ±{tr.bound_or_angle:g}° {side}", "bend": f"bend {tr.bound_or_angle:g}° {side}"}.get(tr.road_kind, "straight")
-            shapes[key] = Shape(name, tr.road, [])
-        shapes[key].environments.append((tr.scene, tr.heading_deg, tr.noise_seed))
-    return list(shapes.values()), pe.POSTEVAL_MAX_STEPS
-
-
-def test1_traces(agent: Agent, progress: bool = False) -> tuple[list[Shape], list[list[np.ndarray]], list[dict]]:
-    """Run the agent on every Test I trial with traces (one trial engine per road shape):
-    (shapes, traces per shape and trial, outcome dicts per shape and trial)."""
-    from tqdm import tqdm
-
-    cfg = run_config(agent)
-    shapes, _ = test1_shapes()
-    settings = pe.postevaluation_settings(cfg)
-    traces, outcomes = [], []
-    for shape in tqdm(shapes, desc="Test I trajectories", unit="road", disable=not progress, leave=False):
-        envs = [Environment(colour_scene(s, cfg.environments.texture_seed), shape.road,
-                            float(shape.road.headings[0] + math.radians(h)), seed) for s, h, seed in shape.environments]
-        engine = TrialEngine(envs, settings, cfg.camera)
-        res = engine.run(agent.genome[None, :], trace=True)
-        n = res.steps[0]
-        traces.append([res.trace[0, e, : n[e]] for e in range(len(envs))])
-        outcomes.append([{"steps": int(n[e]), "left_road": bool(res.left_road[0, e]),
-                          "success": bool(res.tiles_reached[0, e] >= shape.road.n_tiles - 2),
-                          "tiles_reached": int(res.tiles_reached[0, e])} for e in range(len(envs))])
-        del engine, res
-    return shapes, traces, outcomes
-
-
-def _tile_polygon(road: Road, k: int) -> np.ndarray:
-    half = 0.5 * road.tile_size
-    c, s = math.cos(road.headings[k]), math.sin(road.headings[k])
-    local = np.array([[-half, -half], [half, -half], [half, half], [-half, half]])
-    return road.centres[k] + local @ np.array([[c, s], [-s, c]])
 
 
 def trajectories_figure(agent: Agent, path: str | Path, progress: bool = False) -> Path:
@@ -224,9 +166,9 @@ def trajectories_figure(agent: Agent, path: str | Path, progress: bool = False) 
     for ax, shape, tr_list, outs in zip(axes, shapes, traces, outcomes):
         road = shape.road
         for k in range(road.n_tiles):
-            ax.add_patch(Polygon(_tile_polygon(road, k), closed=True, fc="#d9d2c5", ec="#b8ad99", lw=0.4, zorder=1))
+            ax.add_patch(Polygon(tile_outline(road, k), closed=True, fc="#d9d2c5", ec="#b8ad99", lw=0.4, zorder=1))
         for k, colour in ((0, "#00c853"), (road.n_tiles - 2, "#ff1744")):
-            ax.add_patch(Polygon(_tile_polygon(road, k), closed=True, fill=False, ec=colour, lw=1.2, zorder=2))
+            ax.add_patch(Polygon(tile_outline(road, k), closed=True, fill=False, ec=colour, lw=1.2, zorder=2))
         ax.add_patch(Circle(road.centres[0], 0.1, color="black", zorder=5))
         for (scene, heading, _), tr, out in zip(shape.environments, tr_list, outs):
             colour = SCENE_COLOURS.get(scene, "black")

@@ -13,7 +13,9 @@ import math
 import numpy as np
 
 from roadevo.analysis.style import CHANNEL_COLOURS, LEFT_ROAD_COLOUR, MOVE_COLOUR, START_TILE_COLOUR, TRAIL_COLOUR, rgb255
-from roadevo.analysis.video_layout import COL, DEFAULT_DPI, FrameLayout, GroundPicture, fov_points, tile_outline
+from roadevo.analysis.topdown import tile_outline
+from roadevo.analysis.video_layout import DEFAULT_DPI, FrameLayout, GroundPicture, fov_points
+from roadevo.evaluation.trial_record import COL
 
 SENSOR0 = COL["sensor_0"]
 RED = rgb255(LEFT_ROAD_COLOUR)

@@ -13,21 +13,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from roadevo.analysis.style import CHANNEL_COLOURS, LEFT_ROAD_COLOUR, MOVE_COLOUR, START_TILE_COLOUR, TRAIL_COLOUR, WHEEL_COLOURS
 from roadevo.analysis.topdown import tile_outline, topdown_image
 from roadevo.camera.camera import Camera, pixel_geometry
+from roadevo.evaluation.trial_record import COL, TrialRecord
 from roadevo.scene.road import Road
 from roadevo.scene.scenes import CHANNELS, Scene
-from roadevo.trial.engine import TRACE_COLUMNS
 
-if TYPE_CHECKING:
-    from roadevo.analysis.video import TrialRecord
-
-COL = {name: i for i, name in enumerate(TRACE_COLUMNS)}
 FIGSIZE_IN = (16.0, 9.0)
 """Frame size in inches; at the default 80 dpi a frame is 1280×720 pixels."""
 DEFAULT_DPI = {"mp4": 80, "gif": 50}

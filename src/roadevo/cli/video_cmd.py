@@ -48,9 +48,10 @@ def register(sub) -> None:
 def run(args) -> int:
     from pathlib import Path
 
-    from roadevo.analysis.video import record_trial, write_video
+    from roadevo.analysis.video import write_video
     from roadevo.evaluation.agents import load_agent, run_config
     from roadevo.evaluation.replay import write_trace
+    from roadevo.evaluation.trial_record import record_trial
     from roadevo.evolution.run import trial_settings
 
     out = Path(args.out)

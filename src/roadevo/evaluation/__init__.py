@@ -1,1 +1,2 @@
-"""Evaluation: agents, single trials (replay), the post-evaluation tests, the NumPy oracle."""
+"""Evaluation: computing on agents without writing files: agents, single trials (replay), traced
+trials for the figures, the post-evaluation tests, the table of runs, the NumPy oracle."""

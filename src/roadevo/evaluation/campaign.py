@@ -339,8 +339,8 @@ def mean_interval(values: list[float]) -> tuple[float, float, float]:
 def run_outcome(variant: str, seed: int, run: Path) -> dict:
     """One row of runs.csv."""
     from roadevo.analysis import tables
-    from roadevo.analysis.report import SOLVED_PCT
     from roadevo.evaluation.postevaluation import TEST1_SCENES
+    from roadevo.evaluation.run_table import SOLVED_PCT
     from roadevo.evolution.rundir import read_generations
 
     rows = read_generations(run)
@@ -407,7 +407,7 @@ def _pct(v, lo=None, hi=None) -> str:
 
 
 def aggregate_markdown(aggregates: list[dict]) -> str:
-    from roadevo.analysis.report import SOLVED_PCT
+    from roadevo.evaluation.run_table import SOLVED_PCT
 
     lines = [
         "| variant | runs | escaped the blind driver, % [95 % CI] | road followers, % [95 % CI] | "
