@@ -32,8 +32,8 @@ from pathlib import Path
 
 import numpy as np
 
-from roadevo.evaluation.campaign import run_campaign, spec_from_dict
-from roadevo.evaluation.multirun import Backend
+from roadevo.campaigns.campaign import run_campaign, spec_from_dict
+from roadevo.campaigns.multirun import Backend
 from roadevo.evolution.rundir import read_generations
 
 

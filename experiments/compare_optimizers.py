@@ -51,7 +51,7 @@ def budgeted_config(base, name: str, evaluations: int):
 
 
 def evolve_runs(cfg, out: Path, seeds: int, quiet: bool, workers: int) -> None:
-    from roadevo.evaluation.multirun import Backend, evolve_many
+    from roadevo.campaigns.multirun import Backend, evolve_many
 
     started = any((out / f"seed-{cfg.seed + i}" / "config.toml").exists() for i in range(seeds))
     evolve_many(cfg, out, seeds, resume=started, quiet=quiet, backend=Backend(workers=workers))

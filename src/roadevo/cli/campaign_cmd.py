@@ -52,7 +52,7 @@ def add_backend_arguments(p) -> None:
 
 
 def backend_from_args(args):
-    from roadevo.evaluation.multirun import Backend
+    from roadevo.campaigns.multirun import Backend
 
     for name in ("workers", "threads", "ray_retries"):
         if getattr(args, name) < 0:
@@ -80,7 +80,7 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from roadevo.evaluation.campaign import _resolved_toml, load_spec, run_campaign
+    from roadevo.campaigns.campaign import _resolved_toml, load_spec, run_campaign
 
     spec = load_spec(args.spec)
     if args.print_spec:

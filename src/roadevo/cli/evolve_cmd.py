@@ -83,7 +83,7 @@ def run(args) -> int:
         out = args.out or Path("runs") / run_dir_name(cfg.seed)
         _evolve_one(None if args.resume else cfg, out, args.resume, args.quiet, generations=args.generations)
         return 0
-    from roadevo.evaluation.multirun import evolve_many
+    from roadevo.campaigns.multirun import evolve_many
 
     evolve_many(cfg, args.out or Path("runs"), args.runs, args.resume, args.quiet, backend, generations=args.generations)
     return 0

@@ -2,7 +2,7 @@
 
 Every way of running several runs goes through :func:`execute_runs`: ``roadevo evolve --runs
 K`` (seeds SEED, SEED+1, … in OUT/seed-S) and ``roadevo campaign`` (variants × seeds, see
-:mod:`roadevo.evaluation.campaign`). A run is a :class:`PlannedRun`: a directory and the
+:mod:`roadevo.campaigns.campaign`). A run is a :class:`PlannedRun`: a directory and the
 config it must hold. The task that executes it decides when it starts whether to begin the run
 or resume it (a ``config.toml`` is there), so the same task can be repeated after any kill, by
 a rerun or by Ray's retry, and continues from the run's last checkpoint; as a run's result does
@@ -20,7 +20,6 @@ from __future__ import annotations
 import multiprocessing
 import os
 import queue as queue_module
-import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Callable
@@ -94,7 +93,7 @@ class PlannedRun:
     config: dict | None
     """The run's config as a plain dict; None: continue the run in ``out`` with its saved config."""
     post: dict | None = None
-    """The campaign's post-steps (:class:`roadevo.evaluation.campaign.PostSteps` as a dict), run
+    """The campaign's post-steps (:class:`roadevo.campaigns.post_steps.PostSteps` as a dict), run
     after the evolution by the same task; None: none."""
 
 
@@ -112,7 +111,7 @@ def execute_run(run: PlannedRun, generations: int | None, report: Callable) -> R
     state = evolve(cfg, run.out, resume=resume, generations=generations,
                    on_generation=lambda rec, total: report("gen", run.index, rec["generation"] + 1, total, rec["best_fitness"]))
     if run.post is not None:
-        from roadevo.evaluation.campaign import PostSteps, run_post_steps
+        from roadevo.campaigns.post_steps import PostSteps, run_post_steps
 
         run_post_steps(run.out, PostSteps(**run.post))
     report("done", run.index)

@@ -15,11 +15,11 @@ import numpy as np
 import pytest
 import tomli_w
 
+from roadevo.campaigns.campaign import load_spec, mean_interval, run_campaign, spec_from_dict, variant_aggregate
+from roadevo.campaigns.multirun import Backend
 from roadevo.cli.main import main
 from roadevo.config import config_from_dict
 from roadevo.errors import CampaignError
-from roadevo.evaluation.campaign import load_spec, mean_interval, run_campaign, spec_from_dict, variant_aggregate
-from roadevo.evaluation.multirun import Backend
 from roadevo.evolution.run import evolve
 
 BASE = {
@@ -201,10 +201,10 @@ def test_intervals_and_the_variant_aggregate():
 
 
 def test_campaigns_doc_is_current():
-    from roadevo.evaluation.campaign import update_docs
+    from roadevo.campaigns.campaign import update_docs
 
     doc = Path(__file__).resolve().parents[2] / "docs" / "campaigns.md"
-    assert doc.read_text() == update_docs(doc), "regenerate: python -m roadevo.evaluation.campaign docs/campaigns.md"
+    assert doc.read_text() == update_docs(doc), "regenerate: python -m roadevo.campaigns.campaign docs/campaigns.md"
 
 
 def test_experiment_campaign_specs_are_valid():

@@ -1,9 +1,9 @@
 import numpy as np
 import pytest
 
+from roadevo.campaigns.multirun import Backend, evolve_many, local_layout
 from roadevo.config import config_from_dict, load_config
 from roadevo.errors import RunDirError
-from roadevo.evaluation.multirun import Backend, evolve_many, local_layout
 from roadevo.evolution.run import evolve
 from roadevo.evolution.rundir import read_generations
 
@@ -59,3 +59,13 @@ def test_local_layout_uses_the_machine():
     assert local_layout(Backend(), n_runs=10, cpus=64) == (10, 6)
     assert local_layout(Backend(), n_runs=1, cpus=16) == (1, 16)
     assert local_layout(Backend(workers=3, threads=2), n_runs=2, cpus=2) == (2, 2)
+
+
+def test_multirun_imports_nothing_that_loads_numba():
+    """A local worker unpickles its initializer from this module before that sets NUMBA_NUM_THREADS."""
+    import subprocess
+    import sys
+
+    code = "import sys, roadevo.campaigns.multirun; print('numba' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.split() == ["False"]

@@ -9,8 +9,8 @@ import time
 import numpy as np
 import pytest
 
-from roadevo.evaluation.campaign import load_spec, run_campaign, spec_from_dict
-from roadevo.evaluation.multirun import RAY_INSTALL, Backend
+from roadevo.campaigns.campaign import load_spec, run_campaign, spec_from_dict
+from roadevo.campaigns.multirun import RAY_INSTALL, Backend
 from roadevo.evolution.run import evolve
 
 from test_campaign import BASE, SPEC, assert_same_run, local_campaign, single_runs, write_spec  # noqa: F401  (fixtures)

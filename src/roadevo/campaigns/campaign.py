@@ -19,9 +19,11 @@ import tomllib
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
+from roadevo.analysis.postevaluation_files import TEST1_CSV
+from roadevo.campaigns.multirun import Backend, PlannedRun, RunSummary, execute_runs
+from roadevo.campaigns.post_steps import TEST1_DIR, PostSteps, post_done, run_test1_best
 from roadevo.config import ExperimentConfig, _build, config_from_dict, config_to_dict, field_docs, load_config
 from roadevo.errors import CampaignError, ConfigError, OutputError
-from roadevo.evaluation.multirun import Backend, PlannedRun, RunSummary, execute_runs
 from roadevo.evaluation.outcomes import BLIND_DRIVER_CEILING, ESCAPE_WINDOW, FOLLOWER_FITNESS, run_outcome as records_outcome
 from roadevo.evaluation.outcomes import wilson_interval
 from roadevo.evolution.rundir import run_dir_name
@@ -29,10 +31,6 @@ from roadevo.evolution.rundir import run_dir_name
 SPEC_FILE = "campaign.toml"
 """The resolved spec, saved in the campaign directory when it starts."""
 RUNS_CSV, AGGREGATE_CSV, AGGREGATE_MD, AGGREGATE_PNG = "runs.csv", "aggregate.csv", "aggregate.md", "aggregate.png"
-TEST1_DIR, TEST2_DIR = "test1", "test2"
-"""Post-step outputs, inside each run directory."""
-POSTEVALUATION_JSON = "postevaluation.json"
-"""Written last by each post-evaluation: its presence means the step is complete."""
 
 Z95 = 1.959963984540054
 _T975 = (12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160, 2.145, 2.131,
@@ -54,20 +52,6 @@ class CampaignSettings:
     experiment). The spec's own ``[base]`` table overrides it, and each variant overrides that."""
     seeds: tuple[int, ...] = (1,)
     """Seeds every variant is evolved with: one run directory ``DIR/VARIANT/seed-S`` each."""
-
-
-@dataclass(frozen=True)
-class PostSteps:
-    """The ``[post]`` table: what is done with each run after its evolution, in its run directory."""
-
-    test1_top: int = 0
-    """Test I of the fittest individual of each of the run's top K generations (by best fitness)
-    into ``RUN/test1/`` (0: no Test I; the paper: 100). Needed to decide which runs solve all three scenes."""
-    test2_roads: int = 0
-    """Test II of the run's best agent (its best Test I agent; without Test I its fittest
-    generation's best) on this many roads per texture pair into ``RUN/test2/`` (0: no Test II; the paper: 75)."""
-    test2_sensor_preset: str = "precise"
-    """Fast-sensor preset of Test II: 'precise' (Test II's default), 'standard', 'fast' or 'run' (each run's own)."""
 
 
 @dataclass(frozen=True)
@@ -228,11 +212,6 @@ def run_dir(out: Path, variant: str, seed: int) -> Path:
     return out / variant / run_dir_name(seed)
 
 
-def post_done(run: Path, post: PostSteps) -> bool:
-    return ((post.test1_top == 0 or (run / TEST1_DIR / POSTEVALUATION_JSON).exists())
-            and (post.test2_roads == 0 or (run / TEST2_DIR / POSTEVALUATION_JSON).exists()))
-
-
 def campaign_plan(spec: CampaignSpec, out: Path) -> tuple[list[PlannedRun], set[int], list[int]]:
     """The runs (variant by variant, seed by seed), the indices of those finished (evolution
     and post-steps), and the generations each has recorded."""
@@ -251,31 +230,6 @@ def campaign_plan(spec: CampaignSpec, out: Path) -> tuple[list[PlannedRun], set[
                 finished.add(run.index)
             plan.append(run)
     return plan, finished, done
-
-
-def run_post_steps(run: Path, post: PostSteps) -> None:
-    """The post-steps of one finished run, each skipped when complete already (its
-    postevaluation.json is written last)."""
-    from roadevo.analysis.postevaluation_files import run_test1, run_test2
-
-    if post.test1_top and not (run / TEST1_DIR / POSTEVALUATION_JSON).exists():
-        run_test1([run], post.test1_top, run / TEST1_DIR, quiet=True)
-    if post.test2_roads and not (run / TEST2_DIR / POSTEVALUATION_JSON).exists():
-        best = run_test1_best(run)
-        agent = f"{run}:{best.generation}" if best is not None else str(run)
-        preset = None if post.test2_sensor_preset == "run" else post.test2_sensor_preset
-        run_test2([agent], post.test2_roads, run / TEST2_DIR, preset, quiet=True)
-
-
-def run_test1_best(run: Path):
-    """The run's best Test I agent (Table 2 order) as an AgentSummary, or None without Test I."""
-    from roadevo.analysis import tables
-
-    path = run / TEST1_DIR / "test1.csv"
-    if not (run / TEST1_DIR / POSTEVALUATION_JSON).exists():
-        return None
-    summaries = tables.summarise_agents(tables.read_trials_csv(path))
-    return summaries[0] if summaries else None
 
 
 @dataclass(frozen=True)
@@ -357,7 +311,7 @@ def run_outcome(variant: str, seed: int, run: Path) -> dict:
     row["solves_all_scenes"] = ""
     top = run_test1_best(run)
     if top is not None:
-        trials = [r for r in tables.read_trials_csv(run / TEST1_DIR / "test1.csv") if r["agent"] == top.agent]
+        trials = [r for r in tables.read_trials_csv(run / TEST1_DIR / TEST1_CSV) if r["agent"] == top.agent]
         by_scene = {s: 100.0 * sum(r["success"] for r in trials if r["scene"] == s) / max(1, sum(1 for r in trials if r["scene"] == s))
                     for s in TEST1_SCENES}
         row.update({"test1_agent": top.agent, "test1_trials": top.trials, "test1_successes": top.successes,
@@ -491,7 +445,7 @@ DOCS_BEGIN, DOCS_END = "<!-- spec-format: generated -->", "<!-- spec-format: end
 
 def spec_markdown() -> str:
     """The spec format, from the docstrings of the spec's tables and of the config (the
-    generated part of docs/campaigns.md: ``python -m roadevo.evaluation.campaign docs/campaigns.md``)."""
+    generated part of docs/campaigns.md: ``python -m roadevo.campaigns.campaign docs/campaigns.md``)."""
     lines = ["| key | type | default | meaning |", "|---|---|---|---|"]
     for table, cls in (("campaign", CampaignSettings), ("post", PostSteps)):
         for key, tp, default, doc in field_docs(cls):
