@@ -21,9 +21,10 @@ def test_api_doc_examples_run(tmp_path, monkeypatch):
 
 
 def test_import_roadevo_loads_no_numba_and_no_engine():
-    code = "import sys, roadevo; print('numba' in sys.modules, 'roadevo.config' in sys.modules, 'roadevo.evolution' in sys.modules)"
+    code = ("import sys, roadevo; print('numba' in sys.modules, 'roadevo.config' in sys.modules, 'roadevo.trial' in sys.modules, "
+            "'roadevo.evolution' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
-    assert out.split() == ["False", "False", "False"]
+    assert out.split() == ["False", "False", "False", "False"]
 
 
 def test_every_public_name_resolves_and_is_documented():
