@@ -1,4 +1,12 @@
-"""Hand-made genomes for tests."""
+"""Hand-made genomes and run-directory checks shared by the tests."""
+
+import csv
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
 
 import numpy as np
 
@@ -20,3 +28,45 @@ def straight_driver_genome(speed_sign: float = 1.0) -> np.ndarray:
     w_out[:, [0, 2]] = lo
     g[ctrnn.W_OUT] = w_out.ravel()
     return g
+
+
+# --- run directories --------------------------------------------------------------------------
+
+
+def deterministic_columns(run_dir: Path) -> list[dict]:
+    """The rows of a run's generations.csv without the wall-clock seconds."""
+    with open(run_dir / "generations.csv", newline="") as f:
+        return [{k: v for k, v in r.items() if k != "seconds"} for r in csv.DictReader(f)]
+
+
+def assert_same_run(a: Path, b: Path) -> None:
+    """Two run directories hold the same run: every file, bit for bit, except the wall-clock seconds."""
+    files = lambda d: sorted(p.name for p in d.iterdir() if p.is_file())  # noqa: E731
+    assert files(a) == files(b)
+    assert (a / "config.toml").read_text() == (b / "config.toml").read_text()
+    assert deterministic_columns(a) == deterministic_columns(b)
+    assert np.array_equal(np.load(a / "best_genomes.npy"), np.load(b / "best_genomes.npy"))
+    with np.load(a / "checkpoint.npz") as x, np.load(b / "checkpoint.npz") as y:
+        assert np.array_equal(x["population"], y["population"])
+        assert int(x["next_generation"]) == int(y["next_generation"])
+
+
+def roadevo_command(*args: str) -> list[str]:
+    """``roadevo ARGS…`` as a subprocess command line (this interpreter, this source tree)."""
+    return [sys.executable, "-m", "roadevo", *args]
+
+
+def kill_9_mid_run(cmd: list[str], run_dir: Path, generations: int, after: int) -> int:
+    """Start ``cmd``, a command that evolves a run of ``generations`` generations into ``run_dir``;
+    SIGKILL it once the run's generations.csv records more than ``after`` generations. Returns how
+    many it had recorded, after checking that the kill landed mid-run."""
+    records = run_dir / "generations.csv"
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 240
+    while time.time() < deadline and not (records.exists() and records.read_text().count("\n") - 1 > after):
+        time.sleep(0.02)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    done = records.read_text().count("\n") - 1
+    assert 0 < done < generations, "the kill should land mid-run"
+    return done

@@ -1,20 +1,16 @@
 """Campaigns: spec validation, local runs equal to single runs, resuming, refusing a changed
-spec, damaged run directories, the aggregate. Ray: tests/evaluation/test_campaign_ray.py."""
+spec, damaged run directories, the aggregate. Ray: tests/campaigns/test_campaign_ray.py."""
 
 import csv
 import math
-import os
 import shutil
-import signal
 import subprocess
-import sys
-import time
 from pathlib import Path
 
-import numpy as np
 import pytest
 import tomli_w
 
+from helpers import assert_same_run, kill_9_mid_run, roadevo_command
 from roadevo.campaigns.campaign import load_spec, mean_interval, run_campaign, spec_from_dict, variant_aggregate
 from roadevo.campaigns.multirun import Backend
 from roadevo.cli.main import main
@@ -36,23 +32,6 @@ SPEC = {"campaign": {"seeds": [4, 5]}, "base": BASE,
 def write_spec(path: Path, spec: dict = SPEC) -> Path:
     path.write_text(tomli_w.dumps(spec))
     return path
-
-
-def deterministic_columns(run_dir: Path):
-    with open(run_dir / "generations.csv", newline="") as f:
-        return [{k: v for k, v in r.items() if k != "seconds"} for r in csv.DictReader(f)]
-
-
-def assert_same_run(a: Path, b: Path):
-    """Two run directories hold the same run: every file, bit for bit, except the wall-clock seconds."""
-    files = lambda d: sorted(p.name for p in d.iterdir() if p.is_file())  # noqa: E731
-    assert files(a) == files(b)
-    assert (a / "config.toml").read_text() == (b / "config.toml").read_text()
-    assert deterministic_columns(a) == deterministic_columns(b)
-    assert np.array_equal(np.load(a / "best_genomes.npy"), np.load(b / "best_genomes.npy"))
-    with np.load(a / "checkpoint.npz") as x, np.load(b / "checkpoint.npz") as y:
-        assert np.array_equal(x["population"], y["population"])
-        assert int(x["next_generation"]) == int(y["next_generation"])
 
 
 @pytest.fixture(scope="module")
@@ -161,15 +140,9 @@ def test_damaged_run_directories_in_a_campaign(local_campaign, single_runs, tmp_
 def test_killed_campaign_driver_reruns_to_identical_files(tmp_path, single_runs):
     spec = {**SPEC, "base": {**BASE, "generations": 30}, "variants": {"dynamic": {}}, "campaign": {"seeds": [4]}}
     spec_file = write_spec(tmp_path / "spec.toml", spec)
-    cmd = [sys.executable, "-m", "roadevo", "campaign", str(spec_file), "--out", str(tmp_path / "out"), "--workers", "1", "--quiet"]
+    cmd = roadevo_command("campaign", str(spec_file), "--out", str(tmp_path / "out"), "--workers", "1", "--quiet")
     run = tmp_path / "out" / "dynamic" / "seed-4"
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    deadline = time.time() + 240
-    while time.time() < deadline and not ((run / "generations.csv").exists() and (run / "generations.csv").read_text().count("\n") > 4):
-        time.sleep(0.02)
-    os.kill(proc.pid, signal.SIGKILL)
-    proc.wait()
-    assert 0 < (run / "generations.csv").read_text().count("\n") - 1 < 30, "the kill should land mid-run"
+    kill_9_mid_run(cmd, run, 30, after=3)
     subprocess.run(cmd, check=True, timeout=600)
     evolve(config_from_dict({**BASE, "generations": 30, "seed": 4}), tmp_path / "alone")
     assert_same_run(run, tmp_path / "alone")

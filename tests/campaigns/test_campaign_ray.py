@@ -13,7 +13,8 @@ from roadevo.campaigns.campaign import load_spec, run_campaign, spec_from_dict
 from roadevo.campaigns.multirun import RAY_INSTALL, Backend
 from roadevo.evolution.run import evolve
 
-from test_campaign import BASE, SPEC, assert_same_run, local_campaign, single_runs, write_spec  # noqa: F401  (fixtures)
+from helpers import assert_same_run
+from test_campaign import BASE, SPEC, local_campaign, single_runs, write_spec  # noqa: F401  (fixtures)
 
 ray = pytest.importorskip("ray", reason=f"Ray is not installed: {RAY_INSTALL}")
 

@@ -1,18 +1,14 @@
 """Runs of every optimiser: bit-identical kill -9 + --resume, extension, and the run commands
 (replay, test1, test2, plot, video) working on their run directories unchanged."""
 
-import csv
-import os
-import signal
 import subprocess
-import sys
-import time
 from importlib.util import find_spec
 
 import numpy as np
 import pytest
 import tomli_w
 
+from helpers import assert_same_run, deterministic_columns, kill_9_mid_run, roadevo_command
 from roadevo.cli.main import main
 from roadevo.config import config_from_dict, load_config
 from roadevo.evolution.run import evolve
@@ -31,17 +27,12 @@ def small(name: str, generations: int = 6) -> dict:
     }
 
 
-def _deterministic_columns(run_dir):
-    with open(run_dir / "generations.csv", newline="") as f:
-        return [{k: v for k, v in r.items() if k != "seconds"} for r in csv.DictReader(f)]
-
-
 @pytest.mark.parametrize("name", OTHERS)
 def test_resume_extends_a_finished_run_like_a_longer_one(tmp_path, name):
     evolve(config_from_dict(small(name, 3)), tmp_path / "short")
     evolve(None, tmp_path / "short", resume=True, generations=6)
     evolve(config_from_dict(small(name)), tmp_path / "long")
-    assert _deterministic_columns(tmp_path / "short") == _deterministic_columns(tmp_path / "long")
+    assert deterministic_columns(tmp_path / "short") == deterministic_columns(tmp_path / "long")
     assert np.array_equal(np.load(tmp_path / "short" / "best_genomes.npy"), np.load(tmp_path / "long" / "best_genomes.npy"))
     assert load_config(tmp_path / "long" / "config.toml").optimizer.name == name
     with np.load(tmp_path / "long" / "checkpoint.npz") as z:
@@ -56,22 +47,10 @@ def test_resume_after_kill_9_matches_uninterrupted_run(tmp_path, name):
     cfg_file.write_text(tomli_w.dumps(cfg_data))
     evolve(config_from_dict(cfg_data), tmp_path / "straight")
     killed = tmp_path / "killed"
-    cmd = [sys.executable, "-m", "roadevo", "evolve", "--config", str(cfg_file), "--out", str(killed), "--quiet"]
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    deadline = time.time() + 240
-    while time.time() < deadline:
-        if (killed / "generations.csv").exists() and len((killed / "generations.csv").read_text().splitlines()) > 6:
-            break
-        time.sleep(0.05)
-    os.kill(proc.pid, signal.SIGKILL)
-    proc.wait()
-    done_before = len((killed / "generations.csv").read_text().splitlines()) - 1
-    assert 0 < done_before < 40, "the kill should land mid-run"
-    subprocess.run([sys.executable, "-m", "roadevo", "evolve", "--out", str(killed), "--resume", "--quiet"], check=True, timeout=600)
-    assert _deterministic_columns(killed) == _deterministic_columns(tmp_path / "straight")
-    assert np.array_equal(np.load(killed / "best_genomes.npy"), np.load(tmp_path / "straight" / "best_genomes.npy"))
+    kill_9_mid_run(roadevo_command("evolve", "--config", str(cfg_file), "--out", str(killed), "--quiet"), killed, 40, after=5)
+    subprocess.run(roadevo_command("evolve", "--out", str(killed), "--resume", "--quiet"), check=True, timeout=600)
+    assert_same_run(killed, tmp_path / "straight")
     with np.load(killed / "checkpoint.npz") as a, np.load(tmp_path / "straight" / "checkpoint.npz") as b:
-        assert np.array_equal(a["population"], b["population"])
         keys = [k for k in b.files if k.startswith("optimizer.")]
         assert keys and all(np.array_equal(a[k], b[k]) for k in keys if a[k].dtype != np.uint8)
     assert not list(killed.glob("*.tmp"))

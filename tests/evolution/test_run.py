@@ -1,14 +1,11 @@
 import csv
-import os
-import signal
 import subprocess
-import sys
-import time
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from helpers import assert_same_run, deterministic_columns, kill_9_mid_run, roadevo_command
 from roadevo.config import config_from_dict, load_config, replace
 from roadevo.evolution.run import draw_environments, evolve
 
@@ -22,17 +19,11 @@ SMALL = {
 }
 
 
-def _deterministic_columns(run_dir: Path):
-    with open(run_dir / "generations.csv", newline="") as f:
-        rows = list(csv.DictReader(f))
-    return [{k: v for k, v in r.items() if k != "seconds"} for r in rows]
-
-
 def test_same_seed_same_files(tmp_path):
     cfg = config_from_dict(SMALL)
     evolve(cfg, tmp_path / "a")
     evolve(cfg, tmp_path / "b")
-    assert _deterministic_columns(tmp_path / "a") == _deterministic_columns(tmp_path / "b")
+    assert deterministic_columns(tmp_path / "a") == deterministic_columns(tmp_path / "b")
     a, b = np.load(tmp_path / "a" / "best_genomes.npy"), np.load(tmp_path / "b" / "best_genomes.npy")
     assert a.shape == (6, 243) and np.array_equal(a, b)
     assert (tmp_path / "a" / "config.toml").read_text() == (tmp_path / "b" / "config.toml").read_text()
@@ -72,7 +63,7 @@ def test_resume_extends_a_finished_run_like_a_longer_one(tmp_path):
     evolve(config_from_dict({**SMALL, "generations": 3}), tmp_path / "short")
     evolve(None, tmp_path / "short", resume=True, generations=6)
     evolve(config_from_dict(SMALL), tmp_path / "long")
-    assert _deterministic_columns(tmp_path / "short") == _deterministic_columns(tmp_path / "long")
+    assert deterministic_columns(tmp_path / "short") == deterministic_columns(tmp_path / "long")
 
 
 @pytest.mark.slow
@@ -84,22 +75,9 @@ def test_resume_after_kill_9_matches_uninterrupted_run(tmp_path):
     cfg_file.write_text(tomli_w.dumps(cfg_data))
     evolve(config_from_dict(cfg_data), tmp_path / "straight")
     killed = tmp_path / "killed"
-    cmd = [sys.executable, "-m", "roadevo", "evolve", "--config", str(cfg_file), "--out", str(killed), "--quiet"]
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    deadline = time.time() + 240
-    while time.time() < deadline:
-        if (killed / "generations.csv").exists() and len((killed / "generations.csv").read_text().splitlines()) > 6:
-            break
-        time.sleep(0.05)
-    os.kill(proc.pid, signal.SIGKILL)
-    proc.wait()
-    done_before = len((killed / "generations.csv").read_text().splitlines()) - 1
-    assert 0 < done_before < 40, "the kill should land mid-run"
-    subprocess.run([sys.executable, "-m", "roadevo", "evolve", "--out", str(killed), "--resume", "--quiet"], check=True, timeout=600)
-    assert _deterministic_columns(killed) == _deterministic_columns(tmp_path / "straight")
-    assert np.array_equal(np.load(killed / "best_genomes.npy"), np.load(tmp_path / "straight" / "best_genomes.npy"))
-    with np.load(killed / "checkpoint.npz") as a, np.load(tmp_path / "straight" / "checkpoint.npz") as b:
-        assert np.array_equal(a["population"], b["population"])
+    kill_9_mid_run(roadevo_command("evolve", "--config", str(cfg_file), "--out", str(killed), "--quiet"), killed, 40, after=5)
+    subprocess.run(roadevo_command("evolve", "--out", str(killed), "--resume", "--quiet"), check=True, timeout=600)
+    assert_same_run(killed, tmp_path / "straight")
     assert not list(killed.glob("*.tmp"))
 
 
@@ -133,7 +111,7 @@ def test_recorded_lab_reading_run_is_reproduced_from_scratch(tmp_path):
     assert cfg.ga.selection == "proportional-above-baseline" and cfg.genes.weight_hidden == (-10.0, 10.0)
     out = tmp_path / "lab"
     evolve(replace(cfg, generations=3), out)
-    assert _deterministic_columns(out) == _deterministic_columns(RECORDED_LAB_RUN)[:3]
+    assert deterministic_columns(out) == deterministic_columns(RECORDED_LAB_RUN)[:3]
     assert np.array_equal(np.load(out / "best_genomes.npy"), np.load(RECORDED_LAB_RUN / "best_genomes.npy")[:3])
 
 # --- run directories that defend themselves ----------------------------------------------------
@@ -152,7 +130,7 @@ def two_saves(tmp_path):
 
 
 def _same_run(a: Path, b: Path):
-    assert _deterministic_columns(a) == _deterministic_columns(b)
+    assert deterministic_columns(a) == deterministic_columns(b)
     assert np.array_equal(np.load(a / "best_genomes.npy"), np.load(b / "best_genomes.npy"))
     with np.load(a / "checkpoint.npz") as x, np.load(b / "checkpoint.npz") as y:
         assert np.array_equal(x["population"], y["population"])
