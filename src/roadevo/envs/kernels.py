@@ -29,7 +29,7 @@ from roadevo.camera.sensor import SensorTables, sense_one
 from roadevo.envs.worlds import WorldTables
 from roadevo.robot.kinematics import RobotParams, differential_drive_jit
 from roadevo.scene.world_map import WorldMaps
-from roadevo.trial.engine import TrialSettings, _tile_at
+from roadevo.trial.engine import SCALAR_FIELDS, TrialSettings, _tile_at, scalar_values
 from roadevo.trial.fitness import FitnessParams, trial_fitness_jit, wheel_term_jit
 
 RGB, GREY, DYNAMIC = 0, 1, 2
@@ -53,23 +53,9 @@ X, Y, HEADING, STEPS, WHEEL_SUM, TILE, RETURNED, ALPHA, BETA, GAMMA = range(10)
 STATE_COLUMNS = ("x", "y", "heading", "steps", "wheel_sum", "tile", "returned", "alpha", "beta", "gamma")
 
 
-class StepScalars(NamedTuple):
-    """The scalars every robot of one step call shares, as the kernels take them (by name)."""
-
-    mode: int
-    """A value of ``PERCEPTIONS``."""
-    max_steps: int
-    s_max: float
-    """Largest wheel speed, mm/s."""
-    track: float
-    step_s: float
-    radius: float
-    """On-road radius of a tile circle, m."""
-    h_reward: float
-    t_norm: float
-    eta: float
-    lam: float
-    noise_amplitude: float
+StepScalars = NamedTuple("StepScalars", [("mode", int), *SCALAR_FIELDS])
+StepScalars.__doc__ = """The scalars every robot of one step call shares, as the kernels take them (by name): ``mode``
+(a value of ``PERCEPTIONS``), then the engine's :data:`roadevo.trial.engine.SCALAR_FIELDS`."""
 
 
 class RobotArrays(NamedTuple):
@@ -217,11 +203,8 @@ class RobotBatch:
         self.noise_seed = np.zeros(self.n, np.uint64)
         self.obs = np.zeros((self.n, n_cells * 3 if perception == "rgb" else n_cells))
         self._no_action = np.zeros((self.n, self.action_size))
-        step = StepScalars(mode=PERCEPTIONS[perception], max_steps=self.max_steps, s_max=float(robot.max_wheel_speed_mm_s),
-                           track=float(robot.track_m), step_s=float(robot.step_s), radius=self.on_road_radius_m,
-                           h_reward=float(fitness.distance_reward), t_norm=float(fitness.normaliser_steps),
-                           eta=float(fitness.first_tile_factor), lam=float(fitness.stayed_on_road_factor),
-                           noise_amplitude=self.noise_amplitude)
+        step = StepScalars(mode=PERCEPTIONS[perception],
+                           **scalar_values(robot, fitness, self.on_road_radius_m, self.noise_amplitude, self.max_steps))
         self._step = tuple(step)
 
     def place(self, i, world: int, start_x: float, start_y: float, heading: float, noise_seed: int) -> None:

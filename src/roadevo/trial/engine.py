@@ -88,32 +88,42 @@ DYNAMIC, GREY, FIXED = 0, 1, 2
 PERCEPTION_MODES = {"dynamic": DYNAMIC, "grey": GREY, "fixed": FIXED}
 
 
-class TrialScalars(NamedTuple):
-    """The scalars every trial of one engine call shares, as the kernels take them (by name)."""
+SCALAR_FIELDS = (
+    ("max_steps", int),
+    ("s_max", float),
+    ("track", float),
+    ("step_s", float),
+    ("radius", float),
+    ("h_reward", float),
+    ("t_norm", float),
+    ("eta", float),
+    ("lam", float),
+    ("noise_amplitude", float),
+)
+"""The scalars of a robot's step that the engine's kernels (:class:`TrialScalars`) and the
+Gymnasium step (:class:`roadevo.envs.kernels.StepScalars`) both take, by name: the steps of a
+trial; the largest wheel speed S_max (mm/s), the wheel track and the step (s); the on-road
+radius of a tile circle (m); the fitness constants H, T, η and λ; the noise amplitude."""
 
-    max_steps: int
-    s_max: float
-    """Largest wheel speed, mm/s."""
-    track: float
-    step_s: float
-    radius: float
-    """On-road radius of a tile circle, m."""
-    h_reward: float
-    t_norm: float
-    eta: float
-    lam: float
-    noise_amplitude: float
-    perception: int
-    """A value of ``PERCEPTION_MODES``."""
-    stop_at_penultimate: bool
 
-    @classmethod
-    def of(cls, s: TrialSettings, max_steps: int) -> TrialScalars:
-        r, f = s.robot, s.fitness
-        return cls(max_steps=int(max_steps), s_max=float(r.max_wheel_speed_mm_s), track=float(r.track_m), step_s=float(r.step_s),
-                   radius=float(s.on_road_radius_m), h_reward=float(f.distance_reward), t_norm=float(f.normaliser_steps),
-                   eta=float(f.first_tile_factor), lam=float(f.stayed_on_road_factor), noise_amplitude=float(s.noise_amplitude),
-                   perception=PERCEPTION_MODES[s.perception], stop_at_penultimate=bool(s.stop_at_penultimate))
+def scalar_values(robot: RobotParams, fitness: FitnessParams, on_road_radius_m: float, noise_amplitude: float,
+                  max_steps: int) -> dict:
+    """The :data:`SCALAR_FIELDS` by name, typed as the kernels take them."""
+    return dict(max_steps=int(max_steps), s_max=float(robot.max_wheel_speed_mm_s), track=float(robot.track_m),
+                step_s=float(robot.step_s), radius=float(on_road_radius_m), h_reward=float(fitness.distance_reward),
+                t_norm=float(fitness.normaliser_steps), eta=float(fitness.first_tile_factor),
+                lam=float(fitness.stayed_on_road_factor), noise_amplitude=float(noise_amplitude))
+
+
+TrialScalars = NamedTuple("TrialScalars", [*SCALAR_FIELDS, ("perception", int), ("stop_at_penultimate", bool)])
+TrialScalars.__doc__ = """The scalars every trial of one engine call shares, as the kernels take them (by name): the
+:data:`SCALAR_FIELDS`, then ``perception`` (a value of ``PERCEPTION_MODES``) and ``stop_at_penultimate``."""
+
+
+def trial_scalars(s: TrialSettings, max_steps: int) -> TrialScalars:
+    """The :class:`TrialScalars` of trials of ``max_steps`` steps under the settings ``s``."""
+    return TrialScalars(**scalar_values(s.robot, s.fitness, s.on_road_radius_m, s.noise_amplitude, max_steps),
+                        perception=PERCEPTION_MODES[s.perception], stop_at_penultimate=bool(s.stop_at_penultimate))
 
 
 class EnvironmentTables(NamedTuple):
@@ -368,7 +378,7 @@ class TrialEngine:
         traces = np.full((n, steps, len(TRACE_COLUMNS)), np.nan) if trace else np.empty((0, 0, len(TRACE_COLUMNS)))
         with numba.parallel_chunksize(1):  # trials end at different times: hand them out one by one
             _run_trials(params, np.ascontiguousarray(genome_of, np.int64), np.ascontiguousarray(env_of, np.int64), self._tables,
-                        TrialScalars.of(s, steps), self.sensor.maps, self.sensor.tables, results, traces)
+                        trial_scalars(s, steps), self.sensor.maps, self.sensor.tables, results, traces)
         return dict(
             fitness=results[:, R_FITNESS], steps=results[:, R_STEPS].astype(np.int64), left_road=results[:, R_LEFT_ROAD] > 0,
             tiles_reached=results[:, R_TILES_REACHED].astype(np.int64), last_tile=results[:, R_LAST_TILE].astype(np.int64),
