@@ -1,4 +1,4 @@
-"""Optimisers behind one ask/tell interface: the paper's GA, CMA-ES and SNES.
+"""Optimisers behind one ask/tell interface: the paper's GA (its operators in ``ga_operators``), CMA-ES and SNES.
 
 Each optimiser is three small pure functions over (population, genes) arrays, called
 with keywords (evosax style):
