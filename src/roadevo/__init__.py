@@ -28,9 +28,9 @@ _PUBLIC = {
     "resolve_config": "roadevo.api",
     # environments and evaluation (higher fitness is better: see roadevo.api)
     "draw_environments": "roadevo.evolution.run",
-    "Environment": "roadevo.evolution.engine",
-    "TrialResults": "roadevo.evolution.engine",
-    "TRACE_COLUMNS": "roadevo.evolution.engine",
+    "Environment": "roadevo.trial.engine",
+    "TrialResults": "roadevo.trial.engine",
+    "TRACE_COLUMNS": "roadevo.trial.engine",
     "N_GENES": "roadevo.controller.ctrnn",
     "evaluate": "roadevo.api",
     "replay_trial": "roadevo.api",
@@ -45,8 +45,8 @@ _PUBLIC = {
     "Outcomes": "roadevo.evaluation.postevaluation",
     # evolution and optimisers
     "evolve": "roadevo.evolution.run",
-    "read_generations": "roadevo.evolution.run",
-    "load_best_genomes": "roadevo.evolution.run",
+    "read_generations": "roadevo.evolution.rundir",
+    "load_best_genomes": "roadevo.evolution.rundir",
     "get_optimizer": "roadevo.optim",
     "OPTIMIZER_NAMES": "roadevo.optim",
 }

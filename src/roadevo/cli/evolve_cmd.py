@@ -8,7 +8,7 @@ from pathlib import Path
 from roadevo.cli.campaign_cmd import add_backend_arguments, backend_from_args
 from roadevo.config import ExperimentConfig, config_from_dict, config_to_dict, load_configs
 from roadevo.errors import ConfigError
-from roadevo.evolution.run import run_dir_name
+from roadevo.evolution.rundir import run_dir_name
 
 
 def register(sub) -> None:
@@ -86,7 +86,7 @@ def run(args) -> int:
         out = args.out or Path("runs") / run_dir_name(cfg.seed)
         _evolve_one(None if args.resume else cfg, out, args.resume, args.quiet, generations=args.generations)
         return 0
-    from roadevo.evaluation.multirun import evolve_many
+    from roadevo.campaigns.multirun import evolve_many
 
     evolve_many(cfg, args.out or Path("runs"), args.runs, args.resume, args.quiet, backend, generations=args.generations)
     return 0

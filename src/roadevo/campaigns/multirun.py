@@ -2,13 +2,13 @@
 
 Every way of running several runs goes through :func:`execute_runs`: ``roadevo evolve --runs
 K`` (seeds SEED, SEED+1, … in OUT/seed-S) and ``roadevo campaign`` (variants × seeds, see
-:mod:`roadevo.evaluation.campaign`). A run is a :class:`PlannedRun`: a directory and the
+:mod:`roadevo.campaigns.campaign`). A run is a :class:`PlannedRun`: a directory and the
 config it must hold. The task that executes it decides when it starts whether to begin the run
 or resume it (a ``config.toml`` is there), so the same task can be repeated after any kill, by
 a rerun or by Ray's retry, and continues from the run's last checkpoint; as a run's result does
 not depend on where or in how many pieces it was computed (every draw is seeded by (seed,
 stream, generation), and results do not depend on the number of Numba threads, see
-:mod:`roadevo.evolution.engine`), the final files are those of one uninterrupted run.
+:mod:`roadevo.trial.engine`), the final files are those of one uninterrupted run.
 
 This module imports nothing that loads Numba at import time: a local worker unpickles its task
 functions from here, and must set ``NUMBA_NUM_THREADS`` before Numba reads it. For the same
@@ -20,7 +20,6 @@ from __future__ import annotations
 import multiprocessing
 import os
 import queue as queue_module
-import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Callable
@@ -94,7 +93,7 @@ class PlannedRun:
     config: dict | None
     """The run's config as a plain dict; None: continue the run in ``out`` with its saved config."""
     post: dict | None = None
-    """The campaign's post-steps (:class:`roadevo.evaluation.campaign.PostSteps` as a dict), run
+    """The campaign's post-steps (:class:`roadevo.campaigns.post_steps.PostSteps` as a dict), run
     after the evolution by the same task; None: none."""
 
 
@@ -103,7 +102,8 @@ def execute_run(run: PlannedRun, generations: int | None, report: Callable) -> R
     post-steps. ``report(kind, index, *values)``: 'start'; 'gen' with generations done, total and
     best fitness; 'done'. Safe to repeat after a kill at any point."""
     from roadevo.config import config_from_dict
-    from roadevo.evolution.run import CONFIG_FILE, evolve
+    from roadevo.evolution.run import evolve
+    from roadevo.evolution.rundir import CONFIG_FILE
 
     cfg = None if run.config is None else config_from_dict(run.config, f"{run.out}")
     resume = cfg is None or (run.out / CONFIG_FILE).exists()
@@ -111,7 +111,7 @@ def execute_run(run: PlannedRun, generations: int | None, report: Callable) -> R
     state = evolve(cfg, run.out, resume=resume, generations=generations,
                    on_generation=lambda rec, total: report("gen", run.index, rec["generation"] + 1, total, rec["best_fitness"]))
     if run.post is not None:
-        from roadevo.evaluation.campaign import PostSteps, run_post_steps
+        from roadevo.campaigns.post_steps import PostSteps, run_post_steps
 
         run_post_steps(run.out, PostSteps(**run.post))
     report("done", run.index)
@@ -145,7 +145,7 @@ def _saved_generations(out: Path) -> int:
     """The length of the run saved in ``out`` (for the progress bar, before it reports)."""
     import tomllib
 
-    from roadevo.evolution.run import CONFIG_FILE
+    from roadevo.evolution.rundir import CONFIG_FILE
 
     try:
         return int(tomllib.loads((out / CONFIG_FILE).read_text()).get("generations", 0))
@@ -346,7 +346,7 @@ def _run_plan(cfg: ExperimentConfig, out_root: Path, n_runs: int, resume: bool) 
     """The runs of the set; refuses, before anything starts, to overwrite a run that exists
     when not resuming."""
     from roadevo.config import config_from_dict, config_to_dict
-    from roadevo.evolution.run import CHECKPOINT_FILE, CHECKPOINT_PREV_FILE, CONFIG_FILE, RUN_DIR_PREFIX, run_dir_name
+    from roadevo.evolution.rundir import CHECKPOINT_FILE, CHECKPOINT_PREV_FILE, CONFIG_FILE, RUN_DIR_PREFIX, run_dir_name
 
     if n_runs < 1:
         raise ConfigError(f"--runs must be >= 1, got {n_runs}")
