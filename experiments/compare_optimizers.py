@@ -33,8 +33,7 @@ from pathlib import Path
 
 import numpy as np
 
-SOLVED_PCT = 50.0
-"""A scene is solved when the best agent succeeds in at least this % of its Test I trials."""
+from roadevo.evaluation.outcomes import solves_all_scenes
 
 
 def budgeted_config(base, name: str, evaluations: int):
@@ -77,7 +76,7 @@ def test1_of_run(run: Path, top: int, trials: list) -> dict:
         "best_agent": agents[best].label,
         "best_test1_pct": 100.0 * float(success[best].mean()),
         "scene_pct": per_scene,
-        "solved": all(p >= SOLVED_PCT for p in per_scene.values()) and len(scenes) == 3,
+        "solved": solves_all_scenes(per_scene),
     }
 
 

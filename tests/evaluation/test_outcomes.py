@@ -65,3 +65,12 @@ def test_rank_sum_null_distribution_is_calibrated():
     rng = np.random.default_rng(0)
     rejected = np.mean([rank_sum_test(rng.normal(size=8), rng.normal(size=7))[1] <= 0.05 for _ in range(400)])
     assert 0.01 <= rejected <= 0.075
+
+
+def test_a_run_solves_all_three_scenes_at_half_of_each_scenes_trials():
+    from roadevo.evaluation.outcomes import SOLVED_PCT, solves_all_scenes
+
+    assert SOLVED_PCT == 50.0
+    assert solves_all_scenes({1: 50.0, 2: 100.0, 3: 50.0})
+    assert not solves_all_scenes({1: 49.3, 2: 100.0, 3: 100.0})  # 37 of 75 trials is not half
+    assert not solves_all_scenes({1: 100.0, 2: 100.0})  # untested in a scene: not shown

@@ -15,7 +15,8 @@ from roadevo.analysis.postevaluation_files import (FIGURE4_CSV, FIGURE4_PNG, FIG
                                                   TEST1_CSV, TEST2_CSV)
 from roadevo.errors import OutputError
 from roadevo.evaluation.postevaluation import TEST1_SCENES, test1_suite
-from roadevo.evaluation.run_table import SOLVED_PCT, RunRow, run_rows
+from roadevo.evaluation.outcomes import SOLVED_PCT
+from roadevo.evaluation.run_table import RunRow, run_rows
 
 
 def _rel(target: Path, start: Path) -> str:

@@ -25,7 +25,7 @@ from roadevo.campaigns.post_steps import TEST1_DIR, PostSteps, post_done, run_te
 from roadevo.config import ExperimentConfig, _build, config_from_dict, config_to_dict, field_docs, load_config, merge_overrides
 from roadevo.errors import CampaignError, ConfigError, OutputError
 from roadevo.evaluation.outcomes import BLIND_DRIVER_CEILING, ESCAPE_WINDOW, FOLLOWER_FITNESS, run_outcome as records_outcome
-from roadevo.evaluation.outcomes import wilson_interval
+from roadevo.evaluation.outcomes import SOLVED_PCT, solves_all_scenes, wilson_interval
 from roadevo.evolution.rundir import run_dir_name
 
 SPEC_FILE = "campaign.toml"
@@ -287,7 +287,6 @@ def run_outcome(variant: str, seed: int, run: Path) -> dict:
     """One row of runs.csv."""
     from roadevo.analysis import tables
     from roadevo.evaluation.postevaluation import TEST1_SCENES
-    from roadevo.evaluation.run_table import SOLVED_PCT
     from roadevo.evolution.rundir import read_generations
 
     rows = read_generations(run)
@@ -310,7 +309,7 @@ def run_outcome(variant: str, seed: int, run: Path) -> dict:
         row.update({"test1_agent": top.agent, "test1_trials": top.trials, "test1_successes": top.successes,
                     "test1_success_pct": top.success_pct})
         row.update({f"test1_scene{s}_pct": v for s, v in by_scene.items()})
-        row["solves_all_scenes"] = int(all(v >= SOLVED_PCT for v in by_scene.values()))
+        row["solves_all_scenes"] = int(solves_all_scenes(by_scene))
     return row
 
 
@@ -354,7 +353,6 @@ def _pct(v, lo=None, hi=None) -> str:
 
 
 def aggregate_markdown(aggregates: list[dict]) -> str:
-    from roadevo.evaluation.run_table import SOLVED_PCT
 
     lines = [
         "| variant | runs | escaped the blind driver, % [95 % CI] | road followers, % [95 % CI] | "

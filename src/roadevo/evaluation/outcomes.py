@@ -6,7 +6,7 @@ the road bends away. The rules below judge a run by its *best* individual of eac
 on that generation's new roads: the population mean depends on the selection scheme (the lab's
 roulette keeps a varied population whose mean sits near 200 even when its best follow roads),
 the best of each generation does not. These are the rules every campaign summary and results
-table uses; they live here only.
+table uses; they live here only, with the rule for a run that solves all three colour scenes.
 """
 
 from __future__ import annotations
@@ -26,6 +26,17 @@ FOLLOWER_FITNESS = 1000.0
 """Best fitness, averaged over the last ESCAPE_WINDOW generations, of a run whose best
 individuals follow roads in most of the six environments (a blind driver reaches ~330, an
 agent that stays on the road for the whole trial ~1200–1300)."""
+SOLVED_PCT = 50.0
+"""A colour scene counts as solved when an agent succeeds in at least this % of its 75 Test I
+trials (15 road shapes × 5 start headings); a run solves all three scenes when its best Test I
+agent solves each (issue 10's rule, the paper's "successful runs")."""
+TEST1_SCENE_COUNT = 3
+"""The colour scenes of Test I; an agent tested on fewer has not shown that it solves them all."""
+
+
+def solves_all_scenes(scene_success_pct: dict[int, float]) -> bool:
+    """Whether an agent with these Test I success rates (% by colour scene) solves all three scenes."""
+    return len(scene_success_pct) == TEST1_SCENE_COUNT and all(v >= SOLVED_PCT for v in scene_success_pct.values())
 
 
 @dataclass(frozen=True)

@@ -3,7 +3,7 @@
 Whether a run "solves all three scenes" is decided by behaviour, not by fitness: its best
 agent (the fittest individual of its fittest generation) is run on the Test I trials of each
 colour scene (75 per scene: 15 road shapes × 5 start headings) and must succeed in at least
-``SOLVED_PCT`` % of them in every scene.
+``outcomes.SOLVED_PCT`` % of them in every scene.
 """
 
 from __future__ import annotations
@@ -15,11 +15,10 @@ import numpy as np
 
 from roadevo.errors import RunDirError
 from roadevo.evaluation.agents import load_agent, run_config, run_label
+from roadevo.evaluation.outcomes import SOLVED_PCT, solves_all_scenes
 from roadevo.evaluation.postevaluation import TEST1_SCENES, Test1Trial, check_unique_labels, evaluate_agents
 from roadevo.evolution.rundir import read_generations
 
-SOLVED_PCT = 50.0
-"""A scene counts as solved when the run's best agent succeeds in at least this % of its Test I trials."""
 
 
 @dataclass(frozen=True)
@@ -37,7 +36,7 @@ class RunRow:
 
     @property
     def solves_all_scenes(self) -> bool:
-        return all(v >= SOLVED_PCT for v in self.scene_success_pct.values())
+        return solves_all_scenes(self.scene_success_pct)
 
 
 def run_rows(run_dirs: list[str | Path], trials: list[Test1Trial], quiet: bool = True) -> tuple[list[RunRow], dict[str, list[dict]]]:
