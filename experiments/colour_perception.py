@@ -5,8 +5,9 @@ agent that gives the noise channel <= 0.2 in every scene (which no fixed mix can
 
     python experiments/colour_perception.py RUN_DIR... --test1 TEST1_DIR --out DIR
 
-The agent of a run is its best Test I agent in TEST1_DIR/test1.csv (most successes; ties: the
-earlier listed), or without --test1 the run's fittest generation. Writes DIR/perception.csv,
+The agent of a run is its best Test I agent (most successes; ties: the earlier listed) in
+TEST1_DIR/test1.csv, or without --test1 in the run's own RUN_DIR/test1/test1.csv (where
+`roadevo campaign` post-steps put it), or without either the run's fittest generation. Writes DIR/perception.csv,
 DIR/perception.md and DIR/colour-over-time-AGENT.png.
 """
 
@@ -47,6 +48,10 @@ def main(argv=None) -> None:
     ap.add_argument("--out", type=Path, default=Path("perception"))
     args = ap.parse_args(argv)
     chosen = best_test1_generation(args.test1 / "test1.csv") if args.test1 else {}
+    for run in args.runs:
+        own = run / "test1" / "test1.csv"
+        if not args.test1 and own.exists():
+            chosen.update(best_test1_generation(own))
     args.out.mkdir(parents=True, exist_ok=True)
     rows, dynamic = [], 0
     for run in args.runs:
