@@ -125,3 +125,17 @@ def test_evolve_prints_the_layered_config(capsys):
     printed = config_from_dict(tomllib.loads(capsys.readouterr().out))
     assert printed == dataclasses.replace(load_configs([first, fixed]), seed=7)
     assert printed.trial.perception == "fixed" and printed.genes.tau == (0.2, 100.0)
+
+
+def test_a_saved_config_keeps_the_meaning_it_had_when_written():
+    """Runs saved before 'ga.selection' existed bred by linear ranking; the new default must not
+    change them (a --resume of such a run continues as it began)."""
+    recorded = load_config(Path(__file__).parent.parent / "docs/results/runs/seed-6/config.toml")
+    assert "selection" not in (Path(__file__).parent.parent / "docs/results/runs/seed-6/config.toml").read_text()
+    assert recorded.ga.selection == "linear-ranking"
+    assert recorded == dataclasses.replace(load_config(READINGS / "first.toml"), seed=6)
+    # a partial, hand-written config without the key gets today's default
+    assert config_from_dict({"ga": {"population": 30}}).ga.selection == "proportional-above-baseline"
+    # and a saved config that names its selection keeps it
+    saved = tomllib.loads(config_to_toml(ExperimentConfig()))
+    assert "roadevo_version" in saved and config_from_dict(saved) == ExperimentConfig()

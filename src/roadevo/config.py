@@ -255,10 +255,28 @@ def _expand_legacy_gene_keys(genes: dict, source: str) -> dict:
     return genes
 
 
+SAVED_BEFORE_DEFAULT_CHANGED = {("ga", "selection"): "linear-ranking"}
+"""Fields whose default has changed, with the value they had before they were written into saved
+configs: a run directory's ``config.toml`` (a complete config, marked by ``roadevo_version``)
+that lacks one was saved before the field existed and ran with this value. ``ga.selection``
+became a field, defaulting to 'linear-ranking', before the lab reading became the default."""
+
+
+def _fill_fields_saved_before(data: dict) -> dict:
+    for (table, key), value in SAVED_BEFORE_DEFAULT_CHANGED.items():
+        section = data.get(table)
+        if isinstance(section, dict) and key not in section:
+            data[table] = {**section, key: value}
+    return data
+
+
 def config_from_dict(data: dict, source: str = "<config>") -> ExperimentConfig:
-    """Validate a (possibly partial) nested dict against :class:`ExperimentConfig`."""
+    """Validate a (possibly partial) nested dict against :class:`ExperimentConfig`. A saved config
+    (one with ``roadevo_version``) keeps the meaning it had when it was written
+    (:data:`SAVED_BEFORE_DEFAULT_CHANGED`)."""
     data = dict(data)
-    data.pop("roadevo_version", None)  # written into saved configs for the record
+    if data.pop("roadevo_version", None) is not None:  # written into saved configs for the record
+        data = _fill_fields_saved_before(data)
     if isinstance(data.get("genes"), dict):
         data["genes"] = _expand_legacy_gene_keys(data["genes"], source)
     cfg = _build(ExperimentConfig, data, "", source)

@@ -74,3 +74,15 @@ def test_a_run_solves_all_three_scenes_at_half_of_each_scenes_trials():
     assert solves_all_scenes({1: 50.0, 2: 100.0, 3: 50.0})
     assert not solves_all_scenes({1: 49.3, 2: 100.0, 3: 100.0})  # 37 of 75 trials is not half
     assert not solves_all_scenes({1: 100.0, 2: 100.0})  # untested in a scene: not shown
+
+
+def test_fisher_exact_test_by_hand():
+    from roadevo.evaluation.outcomes import fisher_exact_test
+
+    # 3 of 3 against 0 of 3: only this table and its mirror are as extreme, p = 2 / C(6, 3)
+    assert math.isclose(fisher_exact_test(3, 3, 0, 3), 0.1)
+    # the paper's 2 of 10 against 0 of 10: P(split 2-0) + P(0-2) = 2 * C(10,2) / C(20,2)
+    assert math.isclose(fisher_exact_test(2, 10, 0, 10), 2 * 45 / 190)
+    assert math.isclose(fisher_exact_test(1, 10, 1, 10), 1.0)
+    with pytest.raises(ValueError):
+        fisher_exact_test(4, 3, 0, 3)

@@ -19,9 +19,9 @@ import tomllib
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-from roadevo.analysis.postevaluation_files import TEST1_CSV
+from roadevo.analysis.postevaluation_files import POSTEVALUATION_JSON, TEST1_CSV
 from roadevo.campaigns.multirun import Backend, PlannedRun, RunSummary, execute_runs
-from roadevo.campaigns.post_steps import TEST1_DIR, PostSteps, post_done, run_test1_best
+from roadevo.campaigns.post_steps import TEST1_DIR, PostSteps, post_done
 from roadevo.config import ExperimentConfig, _build, config_from_dict, config_to_dict, field_docs, load_config, merge_overrides
 from roadevo.errors import CampaignError, ConfigError, OutputError
 from roadevo.evaluation.outcomes import BLIND_DRIVER_CEILING, ESCAPE_WINDOW, FOLLOWER_FITNESS, run_outcome as records_outcome
@@ -283,8 +283,9 @@ def mean_interval(values: list[float]) -> tuple[float, float, float]:
     return m, m - h, m + h
 
 
-def run_outcome(variant: str, seed: int, run: Path) -> dict:
-    """One row of runs.csv."""
+def run_outcome(variant: str, seed: int, run: Path, test1_rows: list[dict] | None = None) -> dict:
+    """One row of runs.csv; the run's best Test I agent is taken from ``test1_rows`` (its rows of
+    a Test I trials file) or, when None, from the run's own ``test1/`` post-step."""
     from roadevo.analysis import tables
     from roadevo.evaluation.postevaluation import TEST1_SCENES
     from roadevo.evolution.rundir import read_generations
@@ -301,9 +302,12 @@ def run_outcome(variant: str, seed: int, run: Path) -> dict:
            "test1_agent": "", "test1_trials": "", "test1_successes": "", "test1_success_pct": ""}
     row.update({f"test1_scene{s}_pct": "" for s in TEST1_SCENES})
     row["solves_all_scenes"] = ""
-    top = run_test1_best(run)
+    if test1_rows is None and (run / TEST1_DIR / POSTEVALUATION_JSON).exists():
+        test1_rows = tables.read_trials_csv(run / TEST1_DIR / TEST1_CSV)
+    summaries = tables.summarise_agents(test1_rows) if test1_rows else []
+    top = summaries[0] if summaries else None
     if top is not None:
-        trials = [r for r in tables.read_trials_csv(run / TEST1_DIR / TEST1_CSV) if r["agent"] == top.agent]
+        trials = [r for r in test1_rows if r["agent"] == top.agent]
         by_scene = {s: 100.0 * sum(r["success"] for r in trials if r["scene"] == s) / max(1, sum(1 for r in trials if r["scene"] == s))
                     for s in TEST1_SCENES}
         row.update({"test1_agent": top.agent, "test1_trials": top.trials, "test1_successes": top.successes,

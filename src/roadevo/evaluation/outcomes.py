@@ -119,3 +119,20 @@ def rank_sum_test(a, b) -> tuple[float, float]:
     k = np.arange(dist.size)
     p = float(dist[np.abs(k - centre) >= extreme - 1e-9].sum())
     return u, min(1.0, p)
+
+
+def fisher_exact_test(k1: int, n1: int, k2: int, n2: int) -> float:
+    """Two-sided p-value of Fisher's exact test that k1 of n1 and k2 of n2 come from one
+    proportion: the probability, given the total k1 + k2, of every split as unlikely as this one
+    (hypergeometric; the usual 'sum of the tables no more probable' rule)."""
+    if not (0 <= k1 <= n1 and 0 <= k2 <= n2) or n1 + n2 == 0:
+        raise ValueError(f"counts {k1} of {n1} and {k2} of {n2} are not proportions")
+    k = k1 + k2
+    total = math.comb(n1 + n2, k)
+
+    def prob(x: int) -> float:
+        return math.comb(n1, x) * math.comb(n2, k - x) / total
+
+    observed = prob(k1)
+    splits = range(max(0, k - n2), min(k, n1) + 1)
+    return min(1.0, sum(prob(x) for x in splits if prob(x) <= observed * (1 + 1e-9)))

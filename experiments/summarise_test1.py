@@ -1,0 +1,106 @@
+"""Runs judged by Test I, grouped by reading (issue 10): per run its outcome (escaped, follower)
+and its best Test I agent per colour scene; per reading how many runs solve all three scenes
+(counts of n with 95 % Wilson intervals, the rules of ``roadevo.evaluation.outcomes``), and each
+reading against a baseline: Fisher's exact test on the counts, an exact Mann–Whitney test on the
+runs' best Test I success.
+
+    python experiments/summarise_test1.py docs/results/runs/seed-{1..10} \\
+        docs/results/screen/runs/lab/seed-* --test1 docs/results/test1 --out docs/results/lab-2000
+
+A run's Test I is its own RUN/test1/ (as `roadevo campaign` post-steps write it) or, for runs
+tested together, the --test1 directory whose test1.csv has the run's rows. A run's reading is the
+file of experiments/readings/ whose gene ranges, selection and noise amplitude its config.toml has.
+Writes OUT/runs.csv, OUT/runs.md and OUT/readings.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import statistics
+from pathlib import Path
+
+from roadevo.analysis.tables import read_trials_csv
+from roadevo.campaigns.campaign import run_outcome
+from roadevo.config import load_config
+from roadevo.evaluation.agents import run_label
+from roadevo.evaluation.outcomes import fisher_exact_test, rank_sum_test, wilson_interval
+from roadevo.evaluation.postevaluation import TEST1_SCENES
+
+READINGS = Path(__file__).resolve().parent / "readings"
+
+
+def reading_of(run: Path) -> str:
+    cfg = load_config(run / "config.toml")
+    key = (cfg.genes, cfg.ga.selection, cfg.trial.noise_amplitude)
+    for path in sorted(READINGS.glob("*.toml")):
+        r = load_config(path)
+        if (r.genes, r.ga.selection, r.trial.noise_amplitude) == key:
+            return path.stem
+    return "other"
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("runs", nargs="+", type=Path, help="run directories")
+    ap.add_argument("--test1", type=Path, action="append", default=[], help="a `roadevo test1` output directory holding some of the runs")
+    ap.add_argument("--baseline", default="first", help="the reading every other is compared with (default: first)")
+    ap.add_argument("--out", type=Path, required=True)
+    args = ap.parse_args(argv)
+    shared: dict[str, list[dict]] = {}
+    for d in args.test1:
+        for row in read_trials_csv(d / "test1.csv"):
+            shared.setdefault(str(row["run"]), []).append(row)
+    rows = []
+    for run in args.runs:
+        own = (run / "test1" / "test1.csv").exists()
+        label = run_label(run)
+        if not own and label not in shared:
+            raise SystemExit(f"{run}: no Test I: neither {run}/test1/test1.csv nor rows of run {label} in any --test1 directory")
+        seed = int(load_config(run / "config.toml").seed)
+        row = run_outcome(reading_of(run), seed, run, None if own else shared[label])
+        rows.append(row)
+    args.out.mkdir(parents=True, exist_ok=True)
+    columns = list(rows[0])
+    with open(args.out / "runs.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=columns, lineterminator="\n")
+        w.writeheader()
+        w.writerows(rows)
+    md = ["| reading | seed | generations | escaped | follower | best Test I agent | Test I % | " +
+          " | ".join(f"scene {s} %" for s in TEST1_SCENES) + " | solves all three |",
+          "|---|---:|---:|---|---|---|---:|" + "---:|" * len(TEST1_SCENES) + "---|"]
+    for r in rows:
+        md.append(f"| {r['variant']} | {r['seed']} | {r['generations']} | {'yes' if r['escaped'] else 'no'} | "
+                  f"{'yes' if r['follower'] else 'no'} | {r['test1_agent']} | {r['test1_success_pct']:.1f} | " +
+                  " | ".join(f"{r[f'test1_scene{s}_pct']:.1f}" for s in TEST1_SCENES) +
+                  f" | {'**yes**' if r['solves_all_scenes'] else 'no'} |")
+    (args.out / "runs.md").write_text("\n".join(md) + "\n")
+    by_reading: dict[str, list[dict]] = {}
+    for r in rows:
+        by_reading.setdefault(r["variant"], []).append(r)
+    base = by_reading.get(args.baseline)
+    lines = ["| reading | runs | generations | escaped (95 %) | followers (95 %) | solve all three (95 %) | best Test I: max, median | vs " +
+             f"{args.baseline}: solve all three (Fisher p) | best Test I (Mann–Whitney U/n1n2, p) |",
+             "|---|---:|---|---|---|---|---|---|---|"]
+    for name, rs in by_reading.items():
+        n = len(rs)
+        cells = []
+        for key in ("escaped", "follower", "solves_all_scenes"):
+            k = sum(int(r[key]) for r in rs)
+            lo, hi = wilson_interval(k, n)
+            cells.append(f"{k} of {n} ({lo:.2f}–{hi:.2f})")
+        best = [r["test1_success_pct"] for r in rs]
+        gens = sorted({r["generations"] for r in rs})
+        versus = ["—", "—"]
+        if base is not None and name != args.baseline:
+            k1, k2 = sum(r["solves_all_scenes"] for r in rs), sum(r["solves_all_scenes"] for r in base)
+            u, p = rank_sum_test(best, [r["test1_success_pct"] for r in base])
+            versus = [f"p = {fisher_exact_test(k1, n, k2, len(base)):.3f}", f"{u / (n * len(base)):.2f}, p = {p:.3f}"]
+        lines.append(f"| {name} | {n} | {', '.join(map(str, gens))} | {' | '.join(cells)} | {max(best):.1f} %, "
+                     f"{statistics.median(best):.1f} % | {versus[0]} | {versus[1]} |")
+    (args.out / "readings.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(md) + "\n\n" + "\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()
