@@ -10,7 +10,8 @@ runs' best Test I success.
 A run's Test I is its own RUN/test1/ (as `roadevo campaign` post-steps write it) or, for runs
 tested together, the --test1 directory whose test1.csv has the run's rows. A run's reading is the
 file of experiments/readings/ whose gene ranges, selection and noise amplitude its config.toml has.
-Writes OUT/runs.csv, OUT/runs.md and OUT/readings.md.
+Writes OUT/runs.csv, OUT/runs.md, OUT/readings.md and, per reading, Table 2 and Figure 4 of its
+runs' Test I trials put together in OUT/READING/ (table2.md/.csv, figure4.png/.csv).
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ import csv
 import statistics
 from pathlib import Path
 
+from roadevo.analysis.postevaluation_files import write_test1_tables
 from roadevo.analysis.tables import read_trials_csv
 from roadevo.campaigns.campaign import run_outcome
 from roadevo.config import load_config
@@ -51,16 +53,20 @@ def main(argv=None) -> None:
     for d in args.test1:
         for row in read_trials_csv(d / "test1.csv"):
             shared.setdefault(str(row["run"]), []).append(row)
-    rows = []
+    rows, trials_of = [], {}
     for run in args.runs:
-        own = (run / "test1" / "test1.csv").exists()
+        own = run / "test1" / "test1.csv"
         label = run_label(run)
-        if not own and label not in shared:
-            raise SystemExit(f"{run}: no Test I: neither {run}/test1/test1.csv nor rows of run {label} in any --test1 directory")
-        seed = int(load_config(run / "config.toml").seed)
-        row = run_outcome(reading_of(run), seed, run, None if own else shared[label])
-        rows.append(row)
+        if not own.exists() and label not in shared:
+            raise SystemExit(f"{run}: no Test I: neither {own} nor rows of run {label} in any --test1 directory")
+        trials = read_trials_csv(own) if own.exists() else shared[label]
+        reading = reading_of(run)
+        rows.append(run_outcome(reading, int(load_config(run / "config.toml").seed), run, trials))
+        trials_of.setdefault(reading, []).extend(trials)
     args.out.mkdir(parents=True, exist_ok=True)
+    for reading, trials in trials_of.items():
+        (args.out / reading).mkdir(exist_ok=True)
+        write_test1_tables(trials, args.out / reading)
     columns = list(rows[0])
     with open(args.out / "runs.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=columns, lineterminator="\n")

@@ -62,15 +62,22 @@ def run_test1(run_dirs: list[str | Path], top: int = 100, out: str | Path = "tes
     trials = test1_suite()
     outcomes = evaluate_agents(agents, trials, sensor_preset, progress=None if quiet else "Test I")
     rows = trial_rows(agents, trials, outcomes)
-    files = Test1Files(out / TEST1_CSV, out / TABLE2_MD, out / TABLE2_CSV, out / FIGURE4_PNG, out / FIGURE4_CSV)
+    files = write_test1_tables(rows, out)
     tables.write_dicts(files.trials_csv, rows, TEST1_COLUMNS)
+    write_settings(out, "I", agents, len(trials), sensor_preset, top=top)
+    return files
+
+
+def write_test1_tables(rows: list[dict], out: Path) -> Test1Files:
+    """Table 2 (Markdown + CSV) and Figure 4 (PNG + CSV, the best agent of each run) of Test I
+    trial ``rows`` into ``out``, e.g. of several runs tested one by one, their rows put together."""
+    files = Test1Files(out / TEST1_CSV, out / TABLE2_MD, out / TABLE2_CSV, out / FIGURE4_PNG, out / FIGURE4_CSV)
     summaries = tables.summarise_agents(rows)
     tables.write_table2(summaries[: tables.TABLE2_ROWS], files.table2_md, files.table2_csv)
     best = tables.best_per_run(summaries)
     fig4 = tables.figure4_data(rows, [s.agent for s in best])
     tables.write_dicts(files.figure4_csv, fig4)
     figures.figure4(fig4, files.figure4_png)
-    write_settings(out, "I", agents, len(trials), sensor_preset, top=top)
     return files
 
 
