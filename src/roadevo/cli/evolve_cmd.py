@@ -17,7 +17,9 @@ def register(sub) -> None:
         help="evolve road-following controllers (default: the paper's experiment)",
         description=(
             "Evolve CTRNN controllers. Without --config this is the paper's experiment: population 60, "
-            "2000 generations, 6 new environments per generation (2 roads x 3 colour scenes). "
+            "2000 generations, 6 new environments per generation (2 roads x 3 colour scenes), with the gene ranges and "
+            "roulette selection of the research group's own simulator (the 'lab' reading; roadevo's first reading is "
+            "--config experiments/readings/first.toml, docs/readings.md). "
             "The run directory receives config.toml, generations.csv, best_genomes.npy and a checkpoint "
             "written atomically every run.checkpoint_seconds (the one before kept as checkpoint.prev.npz, to fall back to "
             "if the latest is damaged); --resume validates it and continues a killed run exactly. "
