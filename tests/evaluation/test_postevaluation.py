@@ -171,3 +171,21 @@ def test_agent_specs(tmp_path):
         pe.parse_agent_spec(str(tmp_path / "nope"))
     with pytest.raises(UsageError, match="both labelled '6-2'"):
         pe.check_unique_labels([a, pe.parse_agent_spec(f"{tmp_path / 'seed-6'}:2")])
+
+
+RECORDED_LAB_RUN = Path(__file__).resolve().parents[2] / "docs" / "results" / "screen" / "runs" / "lab" / "seed-101"
+
+
+@pytest.mark.slow
+def test_recorded_test1_of_the_best_lab_agent_is_reproduced():
+    """docs/results.md's best agent (lab run 101, generation 1888): today's code gives its recorded
+    Test I outcome trial by trial, so the recorded Table 2 and Figure 4 still hold."""
+    from roadevo.analysis.tables import read_trials_csv
+    from roadevo.evaluation.agents import load_agent
+
+    recorded = [r for r in read_trials_csv(RECORDED_LAB_RUN / "test1" / "test1.csv") if r["agent"] == "101-1888"]
+    assert len(recorded) == 225
+    outcomes = pe.evaluate_agents([load_agent(RECORDED_LAB_RUN, 1888)], pe.test1_suite())
+    assert [bool(r["success"]) for r in recorded] == outcomes.success[0].tolist()
+    assert [r["tiles_reached"] for r in recorded] == outcomes.tiles_reached[0].tolist()
+    assert [r["steps"] for r in recorded] == outcomes.steps[0].tolist()
