@@ -1,6 +1,6 @@
 """Does a rerun reproduce a recorded run? Compares two run directories bit for bit.
 
-    roadevo evolve --seed 6 --out runs/check-6
+    roadevo evolve --config experiments/readings/first.toml --seed 6 --out runs/check-6
     python experiments/compare_runs.py runs/check-6 docs/results/runs/seed-6
 
 Compares every column of generations.csv except the wall-clock ``seconds`` and every best
