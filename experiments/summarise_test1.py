@@ -86,8 +86,8 @@ def main(argv=None) -> None:
         by_reading.setdefault(r["variant"], []).append(r)
     base = by_reading.get(args.baseline)
     lines = ["| reading | runs | generations | escaped (95 %) | followers (95 %) | solve all three (95 %) | best Test I: max, median | vs " +
-             f"{args.baseline}: solve all three (Fisher p) | best Test I (Mann–Whitney U/n1n2, p) |",
-             "|---|---:|---|---|---|---|---|---|---|"]
+             f"{args.baseline}: escaped (Fisher p) | solve all three (Fisher p) | best Test I (Mann–Whitney U/n1n2, p) |",
+             "|---|---:|---|---|---|---|---|---|---|---|"]
     for name, rs in by_reading.items():
         n = len(rs)
         cells = []
@@ -97,13 +97,14 @@ def main(argv=None) -> None:
             cells.append(f"{k} of {n} ({lo:.2f}–{hi:.2f})")
         best = [r["test1_success_pct"] for r in rs]
         gens = sorted({r["generations"] for r in rs})
-        versus = ["—", "—"]
+        versus = ["—", "—", "—"]
         if base is not None and name != args.baseline:
-            k1, k2 = sum(r["solves_all_scenes"] for r in rs), sum(r["solves_all_scenes"] for r in base)
+            versus = [f"p = {fisher_exact_test(sum(int(r[key]) for r in rs), n, sum(int(r[key]) for r in base), len(base)):.3f}"
+                      for key in ("escaped", "solves_all_scenes")]
             u, p = rank_sum_test(best, [r["test1_success_pct"] for r in base])
-            versus = [f"p = {fisher_exact_test(k1, n, k2, len(base)):.3f}", f"{u / (n * len(base)):.2f}, p = {p:.3f}"]
+            versus.append(f"{u / (n * len(base)):.2f}, p = {p:.3f}")
         lines.append(f"| {name} | {n} | {', '.join(map(str, gens))} | {' | '.join(cells)} | {max(best):.1f} %, "
-                     f"{statistics.median(best):.1f} % | {versus[0]} | {versus[1]} |")
+                     f"{statistics.median(best):.1f} % | {' | '.join(versus)} |")
     (args.out / "readings.md").write_text("\n".join(lines) + "\n")
     print("\n".join(md) + "\n\n" + "\n".join(lines))
 
