@@ -5,7 +5,7 @@ agent that gives the noise channel <= 0.2 in every scene (which no fixed mix can
 
     python experiments/colour_perception.py RUN_DIR... --test1 TEST1_DIR --out DIR
 
-The agent of a run is its best Test I agent (most successes; ties: the earlier listed) in
+The agent of a run is its best Test I agent (Table 2 order: most successes, then mean distance) in
 TEST1_DIR/test1.csv, or without --test1 in the run's own RUN_DIR/test1/test1.csv (where
 `roadevo campaign` post-steps put it), or without either the run's fittest generation. Writes DIR/perception.csv,
 DIR/perception.md and DIR/colour-over-time-AGENT.png.
@@ -15,9 +15,9 @@ from __future__ import annotations
 
 import argparse
 import csv
-from collections import defaultdict
 from pathlib import Path
 
+from roadevo.analysis import tables
 from roadevo.analysis.figures import colour_over_time_figure
 from roadevo.evaluation.agents import load_agent, run_config, run_label
 from roadevo.evaluation.outcomes import wilson_interval
@@ -25,20 +25,10 @@ from roadevo.evaluation.perception import NOISE_WEIGHT_LIMIT, colour_strategy, p
 
 
 def best_test1_generation(test1_csv: Path) -> dict[str, int]:
-    """Run label -> generation of its agent with the most Test I successes."""
-    wins: dict[tuple[str, int], int] = defaultdict(int)
-    order = []
-    with open(test1_csv, newline="") as f:
-        for row in csv.DictReader(f):
-            key = (row["run"], int(row["generation"]))
-            if key not in wins:
-                order.append(key)
-            wins[key] += int(row["success"])
-    best: dict[str, tuple[int, int]] = {}
-    for run, gen in order:
-        if run not in best or wins[(run, gen)] > best[run][1]:
-            best[run] = (gen, wins[(run, gen)])
-    return {run: gen for run, (gen, _) in best.items()}
+    """Run label -> generation of its best Test I agent, in Table 2 order (most successes, then
+    the longer mean distance of its failed trials), as every Test I summary chooses it."""
+    summaries = tables.best_per_run(tables.summarise_agents(tables.read_trials_csv(test1_csv)))
+    return {str(s.run): int(s.generation) for s in summaries}
 
 
 def main(argv=None) -> None:
