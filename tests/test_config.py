@@ -139,3 +139,9 @@ def test_a_saved_config_keeps_the_meaning_it_had_when_written():
     # and a saved config that names its selection keeps it
     saved = tomllib.loads(config_to_toml(ExperimentConfig()))
     assert "roadevo_version" in saved and config_from_dict(saved) == ExperimentConfig()
+
+
+def test_a_saved_config_laid_over_the_default_keeps_its_meaning():
+    recorded = Path(__file__).parent.parent / "docs/results/runs/seed-6/config.toml"
+    assert load_configs([recorded]) == load_config(recorded)
+    assert load_configs([recorded]).ga.selection == "linear-ranking"

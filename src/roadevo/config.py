@@ -274,26 +274,36 @@ def config_from_dict(data: dict, source: str = "<config>") -> ExperimentConfig:
     """Validate a (possibly partial) nested dict against :class:`ExperimentConfig`. A saved config
     (one with ``roadevo_version``) keeps the meaning it had when it was written
     (:data:`SAVED_BEFORE_DEFAULT_CHANGED`)."""
-    data = dict(data)
-    if data.pop("roadevo_version", None) is not None:  # written into saved configs for the record
-        data = _fill_fields_saved_before(data)
-    if isinstance(data.get("genes"), dict):
-        data["genes"] = _expand_legacy_gene_keys(data["genes"], source)
+    data = _in_todays_terms(data, source)
     cfg = _build(ExperimentConfig, data, "", source)
     _check_consistency(cfg, source)
     return cfg
 
 
-def load_config(path: str | Path) -> ExperimentConfig:
-    """Read and validate a TOML config; errors name the file and the key."""
-    p = Path(path)
+def _in_todays_terms(data: dict, source: str) -> dict:
+    """A config dict as today's fields say it: a saved config's record-keeping version dropped
+    and the fields saved before a default changed filled in; legacy gene keys expanded."""
+    data = dict(data)
+    if data.pop("roadevo_version", None) is not None:  # written into saved configs for the record
+        data = _fill_fields_saved_before(data)
+    if isinstance(data.get("genes"), dict):
+        data["genes"] = _expand_legacy_gene_keys(data["genes"], source)
+    return data
+
+
+def _read_toml(p: Path) -> dict:
     try:
-        data = tomllib.loads(p.read_text())
+        return tomllib.loads(p.read_text())
     except OSError as e:
         raise ConfigError(f"{p}: cannot read config ({e.strerror})") from None
     except tomllib.TOMLDecodeError as e:
         raise ConfigError(f"{p}: not valid TOML ({e})") from None
-    return config_from_dict(data, str(p))
+
+
+def load_config(path: str | Path) -> ExperimentConfig:
+    """Read and validate a TOML config; errors name the file and the key."""
+    p = Path(path)
+    return config_from_dict(_read_toml(p), str(p))
 
 
 def merge_overrides(base: dict, over: dict) -> dict:
@@ -311,11 +321,8 @@ def load_configs(paths: list[str | Path]) -> ExperimentConfig:
     cfg = ExperimentConfig()
     for path in paths:
         p = Path(path)
-        load_config(p)
-        data = tomllib.loads(p.read_text())
-        data.pop("roadevo_version", None)
-        if isinstance(data.get("genes"), dict):
-            data["genes"] = _expand_legacy_gene_keys(data["genes"], str(p))
+        data = _in_todays_terms(_read_toml(p), str(p))
+        config_from_dict(data, str(p))  # the file alone, so that its own errors name it
         cfg = config_from_dict(merge_overrides(config_to_dict(cfg), data), str(p))
     return cfg
 
