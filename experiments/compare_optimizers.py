@@ -17,8 +17,8 @@ comparison.json) with, per optimiser:
 - best Test I: the best agent's success % (the best run's, and the median over runs);
 - wall time: a run's summed generation seconds (evaluation + ask/tell; each run on one core).
 
-The "best Test I agent" of a run is its agent with the highest Test I success (ties: the
-fitter generation). Restartable: killed, it resumes every run where its checkpoint left it
+The "best Test I agent" of a run is the first of its agents in Table 2 order (highest Test I
+success; ties: the higher mean distance of the failed trials), as in ``roadevo test1``. Restartable: killed, it resumes every run where its checkpoint left it
 and skips the Test I results already written (OUT/NAME/seed-S/test1-outcomes.npz).
 """
 
@@ -57,24 +57,29 @@ def evolve_runs(cfg, out: Path, seeds: int, quiet: bool, workers: int) -> None:
 
 
 def test1_of_run(run: Path, top: int, trials: list) -> dict:
-    """The run's best Test I agent: its success overall and per scene, and whether it solves all three."""
-    from roadevo.evaluation.postevaluation import evaluate_agents, select_test1_agents
+    """The run's best Test I agent (Table 2 order, as everywhere in roadevo): its success overall
+    and per scene, and whether it solves all three."""
+    from roadevo.analysis.tables import best_agent
+    from roadevo.evaluation.postevaluation import Outcomes, evaluate_agents, select_test1_agents, trial_rows
 
     agents = select_test1_agents(run, top)
+    generations = np.array([a.generation for a in agents])
     cache = run / "test1-outcomes.npz"
+    outcomes = None
     if cache.exists():
         with np.load(cache) as z:
-            success, generations = z["success"], z["generations"]
-    if not cache.exists() or success.shape != (len(agents), len(trials)) or list(generations) != [a.generation for a in agents]:
-        success = evaluate_agents(agents, trials).success
-        generations = np.array([a.generation for a in agents])
-        np.savez(cache, success=success, generations=generations)
-    best = int(np.argmax(success.sum(axis=1)))  # first of the most successful: the fitter generation
-    scenes = sorted({t.scene for t in trials})
-    per_scene = {s: 100.0 * float(success[best, [t.scene == s for t in trials]].mean()) for s in scenes}
+            fields = {name: z[name] for name in Outcomes.__dataclass_fields__ if name in z.files}
+            same = z["generations"].tolist() == generations.tolist()
+        if same and len(fields) == len(Outcomes.__dataclass_fields__) and fields["success"].shape == (len(agents), len(trials)):
+            outcomes = Outcomes(**fields)
+    if outcomes is None:
+        outcomes = evaluate_agents(agents, trials)
+        np.savez(cache, generations=generations, **{name: getattr(outcomes, name) for name in Outcomes.__dataclass_fields__})
+    summary, per_scene = best_agent(trial_rows(agents, trials, outcomes))
+    per_scene = {s: per_scene.get(s, 0.0) for s in sorted({t.scene for t in trials})}
     return {
-        "best_agent": agents[best].label,
-        "best_test1_pct": 100.0 * float(success[best].mean()),
+        "best_agent": summary.agent,
+        "best_test1_pct": summary.success_pct,
         "scene_pct": per_scene,
         "solved": solves_all_scenes(per_scene),
     }

@@ -75,6 +75,18 @@ def test_best_per_run_and_figure4_data(test1_csv):
     assert {d["agent"] for d in data} == {"2-10"}
 
 
+def test_best_agent_follows_table2_order_and_splits_by_scene(test1_csv):
+    rows = tables.read_trials_csv(test1_csv)
+    top, per_scene = tables.best_agent(rows)
+    assert top.agent == "2-40" and per_scene == {1: 100.0, 2: 100.0, 3: 100.0}
+    # without 2-40 and 6-20, the 50 % tie goes to 6-30 (failures at 60 % mean against 20 %)
+    top, per_scene = tables.best_agent([r for r in rows if r["agent"] in ("2-10", "6-30")])
+    assert top.agent == "6-30" and per_scene == {1: 0.0, 2: 100.0, 3: 100.0}
+    top, per_scene = tables.best_agent([r for r in rows if r["agent"] == "2-10"])
+    assert per_scene == {1: 50.0, 2: 100.0, 3: 0.0}
+    assert tables.best_agent([]) is None
+
+
 def test_figure6_data_stacks_the_two_orderings():
     rows = []
     # agent a: grass road on sand ground 3 of 4, sand on grass 1 of 4; sand/asphalt3 only one way

@@ -114,6 +114,22 @@ def summarise_agents(rows: list[dict]) -> list[AgentSummary]:
     return sorted(out, key=lambda s: (-s.success_pct, -s.mean_distance if math.isfinite(s.mean_distance) else 0.0, s.agent))
 
 
+def best_agent(rows: list[dict]) -> tuple[AgentSummary, dict[int, float]] | None:
+    """The best agent of some trial rows (the first in Table 2 order) and its success % per
+    scene (keys: the scenes of its rows, ascending); None without rows. A run's "best Test I
+    agent" everywhere in roadevo is this one."""
+    summaries = summarise_agents(rows)
+    if not summaries:
+        return None
+    top = summaries[0]
+    mine = [r for r in rows if r["agent"] == top.agent]
+    per_scene = {}
+    for scene in sorted({int(r["scene"]) for r in mine}):
+        outcomes = [bool(r["success"]) for r in mine if int(r["scene"]) == scene]
+        per_scene[scene] = 100.0 * sum(outcomes) / len(outcomes)
+    return top, per_scene
+
+
 def best_per_run(summaries: list[AgentSummary]) -> list[AgentSummary]:
     """The first (best) summary of each run, in the order given; agents without a run stand alone."""
     seen, out = set(), []

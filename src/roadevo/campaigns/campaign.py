@@ -304,14 +304,12 @@ def run_outcome(variant: str, seed: int, run: Path, test1_rows: list[dict] | Non
     row["solves_all_scenes"] = ""
     if test1_rows is None and (run / TEST1_DIR / POSTEVALUATION_JSON).exists():
         test1_rows = tables.read_trials_csv(run / TEST1_DIR / TEST1_CSV)
-    summaries = tables.summarise_agents(test1_rows) if test1_rows else []
-    top = summaries[0] if summaries else None
-    if top is not None:
-        trials = [r for r in test1_rows if r["agent"] == top.agent]
-        by_scene = {s: 100.0 * sum(r["success"] for r in trials if r["scene"] == s) / max(1, sum(1 for r in trials if r["scene"] == s))
-                    for s in TEST1_SCENES}
+    test1_best = tables.best_agent(test1_rows) if test1_rows else None
+    if test1_best is not None:
+        top, by_scene = test1_best
         row.update({"test1_agent": top.agent, "test1_trials": top.trials, "test1_successes": top.successes,
                     "test1_success_pct": top.success_pct})
+        by_scene = {s: by_scene.get(s, 0.0) for s in TEST1_SCENES}
         row.update({f"test1_scene{s}_pct": v for s, v in by_scene.items()})
         row["solves_all_scenes"] = int(solves_all_scenes(by_scene))
     return row

@@ -52,5 +52,5 @@ def run_test1_best(run: Path):
     path = run / TEST1_DIR / TEST1_CSV
     if not (run / TEST1_DIR / POSTEVALUATION_JSON).exists():
         return None
-    summaries = tables.summarise_agents(tables.read_trials_csv(path))
-    return summaries[0] if summaries else None
+    best = tables.best_agent(tables.read_trials_csv(path))
+    return best[0] if best else None
