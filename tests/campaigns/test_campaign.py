@@ -162,6 +162,27 @@ def test_post_steps_and_aggregate_of_one_run(tmp_path):
     assert (out / "aggregate.png").stat().st_size > 1000
 
 
+def test_finished_runs_without_checkpoints_count_as_evolved(tmp_path, capsys):
+    """Committed results drop their checkpoints: a rerun neither re-evolves such a run nor fails
+    on it, and still computes a post-step that is missing."""
+    spec = {**SPEC, "base": {**BASE, "generations": 2}, "variants": {"dynamic": {}}, "campaign": {"seeds": [4]},
+            "post": {"test1_top": 1}}
+    spec_file = write_spec(tmp_path / "spec.toml", spec)
+    out = tmp_path / "out"
+    assert main(["campaign", str(spec_file), "--out", str(out), "--workers", "1", "--quiet"]) == 0
+    run = out / "dynamic" / "seed-4"
+    for name in ("checkpoint.npz", "checkpoint.prev.npz"):
+        (run / name).unlink(missing_ok=True)
+    evolved = {name: (run / name).read_bytes() for name in ("generations.csv", "best_genomes.npy", "config.toml")}
+    test1 = (run / "test1" / "test1.csv").read_text()
+    assert main(["campaign", str(spec_file), "--out", str(out), "--workers", "1"]) == 0
+    assert "1 of 1 runs finished already" in capsys.readouterr().out
+    shutil.rmtree(run / "test1")
+    assert main(["campaign", str(spec_file), "--out", str(out), "--workers", "1", "--quiet"]) == 0
+    assert (run / "test1" / "test1.csv").read_text() == test1
+    assert {name: (run / name).read_bytes() for name in evolved} == evolved and not (run / "checkpoint.npz").exists()
+
+
 def test_intervals_and_the_variant_aggregate():
     m, lo, hi = mean_interval([1.0, 2.0, 3.0])
     assert m == 2.0 and math.isclose(hi - m, 4.303 * 1 / math.sqrt(3), rel_tol=1e-6)

@@ -218,6 +218,27 @@ def test_resume_without_checkpoint_refuses_when_work_was_recorded(two_saves, tmp
     _same_run(fresh, tmp_path / "straight")
 
 
+def test_finished_run_without_its_checkpoints_is_archived_not_extended(tmp_path):
+    from roadevo.errors import RunDirError
+
+    run = tmp_path / "r"
+    evolve(config_from_dict({**SMALL, "generations": 3}), run)
+    columns, best = deterministic_columns(run), np.load(run / "best_genomes.npy")
+    config_text = (run / "config.toml").read_text()
+    for name in ("checkpoint.npz", "checkpoint.prev.npz"):
+        (run / name).unlink()
+    state = evolve(None, run, resume=True)  # finished: nothing to do, the records come back
+    assert state.next_generation == 3 and [r["generation"] for r in state.records] == [0, 1, 2]
+    assert np.array_equal(np.array(state.best_genomes), best) and deterministic_columns(run) == columns
+    assert not (run / "checkpoint.npz").exists()
+    with pytest.raises(RunDirError, match="cannot be extended to 6 generations"):
+        evolve(None, run, resume=True, generations=6)
+    assert (run / "config.toml").read_text() == config_text  # the refusal changed nothing
+    np.save(run / "best_genomes.npy", best[:2])  # best genomes short of the records: not a finished run
+    with pytest.raises(RunDirError, match="missing, but generations.csv records 3 generations"):
+        evolve(None, run, resume=True)
+
+
 def test_unrecoverable_checkpoints_are_named(two_saves):
     from roadevo.errors import RunDirError
 

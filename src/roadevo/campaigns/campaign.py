@@ -208,7 +208,7 @@ def run_dir(out: Path, variant: str, seed: int) -> Path:
 def campaign_plan(spec: CampaignSpec, out: Path) -> tuple[list[PlannedRun], set[int], list[int]]:
     """The runs (variant by variant, seed by seed), the indices of those finished (evolution
     and post-steps), and the generations each has recorded."""
-    from roadevo.evolution.rundir import CHECKPOINT_FILE, GENERATIONS_FILE
+    from roadevo.evolution.rundir import CHECKPOINT_FILE, GENERATIONS_FILE, archived_state
 
     post = asdict(spec.post) if (spec.post.test1_top or spec.post.test2_roads) else None
     plan, finished, done = [], set(), []
@@ -219,7 +219,8 @@ def campaign_plan(spec: CampaignSpec, out: Path) -> tuple[list[PlannedRun], set[
             run = PlannedRun(len(plan), f"{variant}/{run_dir_name(seed)}", seed, d, cfg, post)
             rows = (d / GENERATIONS_FILE).read_text().count("\n") - 1 if (d / GENERATIONS_FILE).exists() else 0
             done.append(max(rows, 0))
-            if rows == cfg["generations"] and (d / CHECKPOINT_FILE).exists() and post_done(d, spec.post):
+            evolved = (d / CHECKPOINT_FILE).exists() or archived_state(d, spec.run_config(variant, seed)) is not None
+            if rows == cfg["generations"] and evolved and post_done(d, spec.post):
                 finished.add(run.index)
             plan.append(run)
     return plan, finished, done

@@ -24,7 +24,7 @@ from roadevo.config import ExperimentConfig, config_to_toml, load_config
 from roadevo.controller.ctrnn import N_GENES
 from roadevo.errors import RunDirError
 from roadevo.evolution.rundir import (CHECKPOINT_FILE, CHECKPOINT_PREV_FILE, CONFIG_FILE, GENERATIONS_FILE, RunState,
-                                      atomic_write_bytes, load_checkpoint, read_generations, require_run_dir, save_checkpoint)
+                                      archived_state, atomic_write_bytes, load_checkpoint, read_generations, require_run_dir, save_checkpoint)
 from roadevo.optim import Optimizer, get_optimizer
 from roadevo.optim.ga_operators import rank
 from roadevo.scene.road import random_road
@@ -102,9 +102,15 @@ def prepare_run_dir(out: Path, cfg: ExperimentConfig | None, resume: bool, gener
             done = _generations_done(out)
             if generations < done:
                 raise RunDirError(f"{out}: cannot shorten the run to {generations} generations: {done} are done")
+            if done and not (out / CHECKPOINT_FILE).exists() and not (out / CHECKPOINT_PREV_FILE).exists():
+                raise RunDirError(f"{out / CHECKPOINT_FILE}: missing, but {GENERATIONS_FILE} records {done} generations: "
+                                  f"the run cannot be extended to {generations} generations (its last population is gone)")
             saved = dataclasses.replace(saved, generations=generations)
             atomic_write_bytes(cfg_path, config_to_toml(saved).encode())
         if not (out / CHECKPOINT_FILE).exists() and not (out / CHECKPOINT_PREV_FILE).exists():
+            archived = archived_state(out, saved)
+            if archived is not None:
+                return saved, archived
             done = _generations_done(out)
             if done:
                 raise RunDirError(f"{out / CHECKPOINT_FILE}: missing, but {GENERATIONS_FILE} records {done} generations: "

@@ -244,6 +244,25 @@ def load_checkpoint(out: Path, cfg: ExperimentConfig) -> RunState:
     return state
 
 
+def archived_state(out: Path, cfg: ExperimentConfig) -> RunState | None:
+    """The state of a finished run whose checkpoints were deleted to keep it small (committed
+    results, say): generations.csv and best_genomes.npy hold all ``cfg.generations``, and no
+    checkpoint is left. It has no population, so it can be post-evaluated but not extended.
+    None for any other run directory."""
+    out = Path(out)
+    if (out / CHECKPOINT_FILE).exists() or (out / CHECKPOINT_PREV_FILE).exists():
+        return None
+    if not (out / GENERATIONS_FILE).exists() or not (out / BEST_GENOMES_FILE).exists():
+        return None
+    records = read_generations(out)
+    best = load_best_genomes(out)
+    if len(records) != cfg.generations or best.shape[0] != cfg.generations:
+        return None
+    if [r["generation"] for r in records] != list(range(cfg.generations)):
+        raise RunDirError(f"{out / GENERATIONS_FILE}: damaged: its generations are not 0..{cfg.generations - 1} in order")
+    return RunState(next_generation=cfg.generations, population=np.empty((0, N_GENES)), records=records, best_genomes=list(best))
+
+
 def read_generations(run_dir: str | Path) -> list[dict]:
     """Rows of a run's generations.csv as dicts of floats (generation as int)."""
     path = require_run_dir(run_dir, GENERATIONS_FILE) / GENERATIONS_FILE
