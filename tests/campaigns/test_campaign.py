@@ -183,6 +183,14 @@ def test_finished_runs_without_checkpoints_count_as_evolved(tmp_path, capsys):
     assert {name: (run / name).read_bytes() for name in evolved} == evolved and not (run / "checkpoint.npz").exists()
 
 
+def test_runs_start_seed_by_seed_across_variants(tmp_path):
+    from roadevo.campaigns.campaign import campaign_plan
+
+    plan, finished, done = campaign_plan(spec_from_dict(SPEC, "spec"), tmp_path / "out")
+    assert [run.label for run in plan] == ["dynamic/seed-4", "grey/seed-4", "dynamic/seed-5", "grey/seed-5"]
+    assert [run.index for run in plan] == [0, 1, 2, 3] and finished == set() and done == [0, 0, 0, 0]
+
+
 def test_intervals_and_the_variant_aggregate():
     m, lo, hi = mean_interval([1.0, 2.0, 3.0])
     assert m == 2.0 and math.isclose(hi - m, 4.303 * 1 / math.sqrt(3), rel_tol=1e-6)

@@ -206,20 +206,23 @@ def run_dir(out: Path, variant: str, seed: int) -> Path:
 
 
 def campaign_plan(spec: CampaignSpec, out: Path) -> tuple[list[PlannedRun], set[int], list[int]]:
-    """The runs (variant by variant, seed by seed), the indices of those finished (evolution
-    and post-steps), and the generations each has recorded."""
+    """The runs, the indices of those finished (evolution and post-steps), and the generations
+    each has recorded. Seed by seed, every variant of a seed before the next seed: the order
+    in which they start, so that a campaign stopped half-way has about as many runs of every
+    variant to compare (a screen read before it ends)."""
     from roadevo.evolution.rundir import CHECKPOINT_FILE, GENERATIONS_FILE, archived_state
 
     post = asdict(spec.post) if (spec.post.test1_top or spec.post.test2_roads) else None
     plan, finished, done = [], set(), []
-    for variant in spec.variants:
-        for seed in spec.seeds:
+    for seed in spec.seeds:
+        for variant in spec.variants:
             d = run_dir(out, variant, seed)
-            cfg = config_to_dict(spec.run_config(variant, seed))
+            run_cfg = spec.run_config(variant, seed)
+            cfg = config_to_dict(run_cfg)
             run = PlannedRun(len(plan), f"{variant}/{run_dir_name(seed)}", seed, d, cfg, post)
             rows = (d / GENERATIONS_FILE).read_text().count("\n") - 1 if (d / GENERATIONS_FILE).exists() else 0
             done.append(max(rows, 0))
-            evolved = (d / CHECKPOINT_FILE).exists() or archived_state(d, spec.run_config(variant, seed)) is not None
+            evolved = (d / CHECKPOINT_FILE).exists() or archived_state(d, run_cfg) is not None
             if rows == cfg["generations"] and evolved and post_done(d, spec.post):
                 finished.add(run.index)
             plan.append(run)
