@@ -2,7 +2,7 @@
 and its best Test I agent per colour scene; per reading how many runs solve all three scenes
 (counts of n with 95 % Wilson intervals, the rules of ``roadevo.evaluation.outcomes``), and each
 reading against a baseline: Fisher's exact test on the counts, an exact Mann–Whitney test on the
-runs' best Test I success.
+runs' best Test I success; and its count of runs solving all three against the paper's 2 of 10.
 
     python experiments/summarise_test1.py docs/results/runs/seed-{1..10} \\
         docs/results/screen/runs/lab/seed-* --test1 docs/results/test1 --out docs/results/lab-2000
@@ -26,7 +26,7 @@ from roadevo.analysis.tables import read_trials_csv
 from roadevo.campaigns.campaign import run_outcome
 from roadevo.config import load_config
 from roadevo.evaluation.agents import run_label
-from roadevo.evaluation.outcomes import fisher_exact_test, rank_sum_test, wilson_interval
+from roadevo.evaluation.outcomes import PAPER_SOLVED_RUNS, fisher_exact_test, rank_sum_test, wilson_interval
 from roadevo.evaluation.postevaluation import TEST1_SCENES
 
 READINGS = Path(__file__).resolve().parent / "readings"
@@ -86,8 +86,9 @@ def main(argv=None) -> None:
         by_reading.setdefault(r["variant"], []).append(r)
     base = by_reading.get(args.baseline)
     lines = ["| reading | runs | generations | escaped (95 %) | followers (95 %) | solve all three (95 %) | best Test I: max, median | vs " +
-             f"{args.baseline}: escaped (Fisher p) | solve all three (Fisher p) | best Test I (Mann–Whitney U/n1n2, p) |",
-             "|---|---:|---|---|---|---|---|---|---|---|"]
+             f"{args.baseline}: escaped (Fisher p) | solve all three (Fisher p) | best Test I (Mann–Whitney U/n1n2, p) | "
+             f"solve all three vs the paper's {PAPER_SOLVED_RUNS[0]} of {PAPER_SOLVED_RUNS[1]} (Fisher p) |",
+             "|---|---:|---|---|---|---|---|---|---|---|---|"]
     for name, rs in by_reading.items():
         n = len(rs)
         cells = []
@@ -103,6 +104,8 @@ def main(argv=None) -> None:
                       for key in ("escaped", "solves_all_scenes")]
             u, p = rank_sum_test(best, [r["test1_success_pct"] for r in base])
             versus.append(f"{u / (n * len(base)):.2f}, p = {p:.3f}")
+        solved = sum(int(r["solves_all_scenes"]) for r in rs)
+        versus.append(f"p = {fisher_exact_test(solved, n, *PAPER_SOLVED_RUNS):.3f}")
         lines.append(f"| {name} | {n} | {', '.join(map(str, gens))} | {' | '.join(cells)} | {max(best):.1f} %, "
                      f"{statistics.median(best):.1f} % | {' | '.join(versus)} |")
     (args.out / "readings.md").write_text("\n".join(lines) + "\n")

@@ -30,6 +30,9 @@ SOLVED_PCT = 50.0
 """A colour scene counts as solved when an agent succeeds in at least this % of its 75 Test I
 trials (15 road shapes × 5 start headings); a run solves all three scenes when its best Test I
 agent solves each (issue 10's rule, the paper's "successful runs")."""
+PAPER_SOLVED_RUNS = (2, 10)
+"""The paper's successful runs: 2 of its 10 evolutionary runs navigate all three road scenes
+(ECAL 2013, "Results"); every comparison of a success count with the paper's uses this."""
 TEST1_SCENE_COUNT = 3
 """The colour scenes of Test I; an agent tested on fewer has not shown that it solves them all."""
 
