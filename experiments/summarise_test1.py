@@ -9,7 +9,8 @@ runs' best Test I success; and its count of runs solving all three against the p
 
 A run's Test I is its own RUN/test1/ (as `roadevo campaign` post-steps write it) or, for runs
 tested together, the --test1 directory whose test1.csv has the run's rows. A run's reading is the
-file of experiments/readings/ whose gene ranges, selection and noise amplitude its config.toml has.
+file of experiments/readings/ whose gene ranges, selection, noise amplitude and start heading its
+config.toml has.
 Writes OUT/runs.csv, OUT/runs.md, OUT/readings.md and, per reading, Table 2 and Figure 4 of its
 runs' Test I trials put together in OUT/READING/ (table2.md/.csv, figure4.png/.csv).
 """
@@ -32,12 +33,15 @@ from roadevo.evaluation.postevaluation import TEST1_SCENES
 READINGS = Path(__file__).resolve().parent / "readings"
 
 
+def reading_key(cfg) -> tuple:
+    """What a reading file fixes: gene ranges, selection, noise amplitude, start heading."""
+    return cfg.genes, cfg.ga.selection, cfg.trial.noise_amplitude, cfg.environments.start_heading_deg
+
+
 def reading_of(run: Path) -> str:
     cfg = load_config(run / "config.toml")
-    key = (cfg.genes, cfg.ga.selection, cfg.trial.noise_amplitude)
     for path in sorted(READINGS.glob("*.toml")):
-        r = load_config(path)
-        if (r.genes, r.ga.selection, r.trial.noise_amplitude) == key:
+        if reading_key(load_config(path)) == reading_key(cfg):
             return path.stem
     return "other"
 

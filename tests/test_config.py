@@ -87,6 +87,19 @@ def test_the_default_is_the_lab_reading_and_the_first_reading_one_file_away():
     assert first.genes.weight_input == first.genes.bias_hidden == (-4.0, 4.0)
 
 
+def test_every_reading_file_writes_out_every_reading_option():
+    """A reading must not depend on the package default: each file states every open point."""
+    for path in sorted(READINGS.glob("*.toml")):
+        data = tomllib.loads(path.read_text())
+        assert set(data["genes"]) == {"weight_input", "weight_hidden", "weight_output", "bias_input", "bias_hidden",
+                                      "bias_output", "tau", "gain"}, path.name
+        assert "selection" in data["ga"] and "noise_amplitude" in data["trial"], path.name
+        assert "start_heading_deg" in data["environments"], path.name
+    lab, heading_0 = load_config(READINGS / "lab.toml"), load_config(READINGS / "lab-heading-0.toml")
+    assert heading_0.environments.start_heading_deg == 0.0 and lab.environments.start_heading_deg == 30.0
+    assert dataclasses.replace(heading_0, environments=dataclasses.replace(heading_0.environments, start_heading_deg=30.0)) == lab
+
+
 def test_legacy_and_per_layer_keys_together_are_refused():
     with pytest.raises(ConfigError, match="'genes.weight'.*'genes.weight_input'"):
         config_from_dict({"genes": {"weight": [-1.0, 1.0], "weight_input": [-8.0, 8.0]}}, "x.toml")
