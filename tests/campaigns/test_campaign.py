@@ -181,6 +181,12 @@ def test_finished_runs_without_checkpoints_count_as_evolved(tmp_path, capsys):
     assert main(["campaign", str(spec_file), "--out", str(out), "--workers", "1", "--quiet"]) == 0
     assert (run / "test1" / "test1.csv").read_text() == test1
     assert {name: (run / name).read_bytes() for name in evolved} == evolved and not (run / "checkpoint.npz").exists()
+    # damaged records in an archived run: that run fails with its file named, the campaign reports it
+    lines = (run / "generations.csv").read_text().splitlines()
+    (run / "generations.csv").write_text("\n".join([lines[0], lines[2], lines[1]]) + "\n")
+    assert main(["campaign", str(spec_file), "--out", str(out), "--workers", "1", "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "1 of 1 runs failed" in err and "generations.csv: damaged" in err
 
 
 def test_runs_start_seed_by_seed_across_variants(tmp_path):

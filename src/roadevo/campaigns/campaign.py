@@ -23,7 +23,7 @@ from roadevo.analysis.postevaluation_files import POSTEVALUATION_JSON, TEST1_CSV
 from roadevo.campaigns.multirun import Backend, PlannedRun, RunSummary, execute_runs
 from roadevo.campaigns.post_steps import TEST1_DIR, PostSteps, post_done
 from roadevo.config import ExperimentConfig, _build, config_from_dict, config_to_dict, field_docs, load_config, merge_overrides
-from roadevo.errors import CampaignError, ConfigError, OutputError
+from roadevo.errors import CampaignError, ConfigError, OutputError, RunDirError
 from roadevo.evaluation.outcomes import BLIND_DRIVER_CEILING, ESCAPE_WINDOW, FOLLOWER_FITNESS, run_outcome as records_outcome
 from roadevo.evaluation.outcomes import SOLVED_PCT, solves_all_scenes, wilson_interval
 from roadevo.evolution.rundir import run_dir_name
@@ -210,7 +210,7 @@ def campaign_plan(spec: CampaignSpec, out: Path) -> tuple[list[PlannedRun], set[
     each has recorded. Seed by seed, every variant of a seed before the next seed: the order
     in which they start, so that a campaign stopped half-way has about as many runs of every
     variant to compare (a screen read before it ends)."""
-    from roadevo.evolution.rundir import CHECKPOINT_FILE, GENERATIONS_FILE, archived_state
+    from roadevo.evolution.rundir import CHECKPOINT_FILE, GENERATIONS_FILE
 
     post = asdict(spec.post) if (spec.post.test1_top or spec.post.test2_roads) else None
     plan, finished, done = [], set(), []
@@ -222,11 +222,22 @@ def campaign_plan(spec: CampaignSpec, out: Path) -> tuple[list[PlannedRun], set[
             run = PlannedRun(len(plan), f"{variant}/{run_dir_name(seed)}", seed, d, cfg, post)
             rows = (d / GENERATIONS_FILE).read_text().count("\n") - 1 if (d / GENERATIONS_FILE).exists() else 0
             done.append(max(rows, 0))
-            evolved = (d / CHECKPOINT_FILE).exists() or archived_state(d, run_cfg) is not None
+            evolved = (d / CHECKPOINT_FILE).exists() or _archived(d, run_cfg)
             if rows == cfg["generations"] and evolved and post_done(d, spec.post):
                 finished.add(run.index)
             plan.append(run)
     return plan, finished, done
+
+
+def _archived(run: Path, cfg: ExperimentConfig) -> bool:
+    """Whether ``run`` is a finished run kept without its checkpoints; a damaged one is not (its
+    own execution then names the problem, and the other runs go on)."""
+    from roadevo.evolution.rundir import archived_state
+
+    try:
+        return archived_state(run, cfg) is not None
+    except RunDirError:
+        return False
 
 
 @dataclass(frozen=True)
