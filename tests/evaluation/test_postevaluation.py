@@ -173,19 +173,24 @@ def test_agent_specs(tmp_path):
         pe.check_unique_labels([a, pe.parse_agent_spec(f"{tmp_path / 'seed-6'}:2")])
 
 
-RECORDED_LAB_RUN = Path(__file__).resolve().parents[2] / "docs" / "results" / "screen" / "runs" / "lab" / "seed-101"
+RESULTS = Path(__file__).resolve().parents[2] / "docs" / "results"
 
 
 @pytest.mark.slow
-def test_recorded_test1_of_the_best_lab_agent_is_reproduced():
-    """docs/results.md's best agent (lab run 101, generation 1888): today's code gives its recorded
-    Test I outcome trial by trial, so the recorded Table 2 and Figure 4 still hold."""
+@pytest.mark.parametrize("run_dir, generation", [
+    (RESULTS / "screen" / "runs" / "lab" / "seed-101", 1888),  # the agent of the README's video frame
+    (RESULTS / "lab-campaign" / "dynamic" / "seed-113", 1214),  # docs/results.md's best Test I agent (archived run)
+])
+def test_recorded_test1_of_the_best_lab_agents_is_reproduced(run_dir, generation):
+    """Today's code gives the recorded Test I outcome of docs/results.md's lab agents trial by
+    trial, so the recorded Table 2 and Figure 4 still hold."""
     from roadevo.analysis.tables import read_trials_csv
-    from roadevo.evaluation.agents import load_agent
+    from roadevo.evaluation.agents import load_agent, run_label
 
-    recorded = [r for r in read_trials_csv(RECORDED_LAB_RUN / "test1" / "test1.csv") if r["agent"] == "101-1888"]
+    label = f"{run_label(run_dir)}-{generation}"
+    recorded = [r for r in read_trials_csv(run_dir / "test1" / "test1.csv") if r["agent"] == label]
     assert len(recorded) == 225
-    outcomes = pe.evaluate_agents([load_agent(RECORDED_LAB_RUN, 1888)], pe.test1_suite())
+    outcomes = pe.evaluate_agents([load_agent(run_dir, generation)], pe.test1_suite())
     assert [bool(r["success"]) for r in recorded] == outcomes.success[0].tolist()
     assert [r["tiles_reached"] for r in recorded] == outcomes.tiles_reached[0].tolist()
     assert [r["steps"] for r in recorded] == outcomes.steps[0].tolist()
