@@ -222,8 +222,8 @@ def campaign_plan(spec: CampaignSpec, out: Path) -> tuple[list[PlannedRun], set[
             run = PlannedRun(len(plan), f"{variant}/{run_dir_name(seed)}", seed, d, cfg, post)
             rows = (d / GENERATIONS_FILE).read_text().count("\n") - 1 if (d / GENERATIONS_FILE).exists() else 0
             done.append(max(rows, 0))
-            evolved = (d / CHECKPOINT_FILE).exists() or _archived(d, run_cfg)
-            if rows == cfg["generations"] and evolved and post_done(d, spec.post):
+            # the archived check reads the run's records: only for a run otherwise finished
+            if rows == cfg["generations"] and post_done(d, spec.post) and ((d / CHECKPOINT_FILE).exists() or _archived(d, run_cfg)):
                 finished.add(run.index)
             plan.append(run)
     return plan, finished, done

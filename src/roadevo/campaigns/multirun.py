@@ -346,7 +346,7 @@ def _run_plan(cfg: ExperimentConfig, out_root: Path, n_runs: int, resume: bool) 
     """The runs of the set; refuses, before anything starts, to overwrite a run that exists
     when not resuming."""
     from roadevo.config import config_from_dict, config_to_dict
-    from roadevo.evolution.rundir import CHECKPOINT_FILE, CHECKPOINT_PREV_FILE, CONFIG_FILE, RUN_DIR_PREFIX, run_dir_name
+    from roadevo.evolution.rundir import CONFIG_FILE, RUN_DIR_PREFIX, has_checkpoint, run_dir_name
 
     if n_runs < 1:
         raise ConfigError(f"--runs must be >= 1, got {n_runs}")
@@ -355,7 +355,7 @@ def _run_plan(cfg: ExperimentConfig, out_root: Path, n_runs: int, resume: bool) 
         data = {**config_to_dict(cfg), "seed": cfg.seed + i}
         config_from_dict(data, f"run {i} (seed {cfg.seed + i})")  # a seed past the range fails here, named
         out = out_root / run_dir_name(cfg.seed + i)
-        if not resume and ((out / CHECKPOINT_FILE).exists() or (out / CHECKPOINT_PREV_FILE).exists()):
+        if not resume and has_checkpoint(out):
             raise RunDirError(f"{out}: already holds a run; use --resume to continue the runs or choose another --out")
         # with resume, a started run continues with its saved config; one never started starts now
         plan.append(PlannedRun(i, out.name, cfg.seed + i, out, None if resume and (out / CONFIG_FILE).exists() else data))

@@ -23,8 +23,8 @@ import numpy as np
 from roadevo.config import ExperimentConfig, config_to_toml, load_config
 from roadevo.controller.ctrnn import N_GENES
 from roadevo.errors import RunDirError
-from roadevo.evolution.rundir import (CHECKPOINT_FILE, CHECKPOINT_PREV_FILE, CONFIG_FILE, GENERATIONS_FILE, RunState,
-                                      archived_state, atomic_write_bytes, load_checkpoint, read_generations, require_run_dir, save_checkpoint)
+from roadevo.evolution.rundir import (CHECKPOINT_FILE, CONFIG_FILE, GENERATIONS_FILE, RunState,
+                                      archived_state, atomic_write_bytes, has_checkpoint, load_checkpoint, read_generations, require_run_dir, save_checkpoint)
 from roadevo.optim import Optimizer, get_optimizer
 from roadevo.optim.ga_operators import rank
 from roadevo.scene.road import random_road
@@ -102,12 +102,12 @@ def prepare_run_dir(out: Path, cfg: ExperimentConfig | None, resume: bool, gener
             done = _generations_done(out)
             if generations < done:
                 raise RunDirError(f"{out}: cannot shorten the run to {generations} generations: {done} are done")
-            if done and not (out / CHECKPOINT_FILE).exists() and not (out / CHECKPOINT_PREV_FILE).exists():
+            if done and not has_checkpoint(out):
                 raise RunDirError(f"{out / CHECKPOINT_FILE}: missing, but {GENERATIONS_FILE} records {done} generations: "
                                   f"the run cannot be extended to {generations} generations (its last population is gone)")
             saved = dataclasses.replace(saved, generations=generations)
             atomic_write_bytes(cfg_path, config_to_toml(saved).encode())
-        if not (out / CHECKPOINT_FILE).exists() and not (out / CHECKPOINT_PREV_FILE).exists():
+        if not has_checkpoint(out):
             archived = archived_state(out, saved)
             if archived is not None:
                 return saved, archived
@@ -121,7 +121,7 @@ def prepare_run_dir(out: Path, cfg: ExperimentConfig | None, resume: bool, gener
         raise ValueError("a new run needs a config")
     if generations is not None:
         cfg = dataclasses.replace(cfg, generations=generations)
-    if (out / CHECKPOINT_FILE).exists() or (out / CHECKPOINT_PREV_FILE).exists():
+    if has_checkpoint(out):
         raise RunDirError(f"{out}: already holds a run; use --resume to continue it or choose another --out")
     out.mkdir(parents=True, exist_ok=True)
     atomic_write_bytes(cfg_path, config_to_toml(cfg).encode())

@@ -244,13 +244,18 @@ def load_checkpoint(out: Path, cfg: ExperimentConfig) -> RunState:
     return state
 
 
+def has_checkpoint(out: Path) -> bool:
+    """Whether run directory ``out`` holds a checkpoint to resume from (latest or previous)."""
+    return (Path(out) / CHECKPOINT_FILE).exists() or (Path(out) / CHECKPOINT_PREV_FILE).exists()
+
+
 def archived_state(out: Path, cfg: ExperimentConfig) -> RunState | None:
     """The state of a finished run whose checkpoints were deleted to keep it small (committed
     results, say): generations.csv and best_genomes.npy hold all ``cfg.generations``, and no
     checkpoint is left. It has no population, so it can be post-evaluated but not extended.
     None for any other run directory."""
     out = Path(out)
-    if (out / CHECKPOINT_FILE).exists() or (out / CHECKPOINT_PREV_FILE).exists():
+    if has_checkpoint(out):
         return None
     if not (out / GENERATIONS_FILE).exists() or not (out / BEST_GENOMES_FILE).exists():
         return None
