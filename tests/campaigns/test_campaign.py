@@ -78,6 +78,31 @@ def test_rerun_skips_finished_runs_and_a_changed_spec_is_refused(local_campaign,
     assert "seeds: was [4, 5], now [4, 5, 6]" in err and "variants.grey.trial.max_steps: was 30, now 31" in err
 
 
+def test_a_spec_that_extends_the_campaign_continues_its_runs(tmp_path, capsys):
+    """More generations and more seeds continue the saved runs (an archived one by re-evolving
+    it); the extended run equals one evolved straight to its length; stale post-steps move aside."""
+    short = {**SPEC, "base": {**BASE, "generations": 2}, "variants": {"dynamic": {}}, "campaign": {"seeds": [4]}}
+    out = tmp_path / "out"
+    assert main(["campaign", str(write_spec(tmp_path / "short.toml", short)), "--out", str(out), "--quiet"]) == 0
+    run = out / "dynamic" / "seed-4"
+    for name in ("checkpoint.npz", "checkpoint.prev.npz"):  # archived, as committed results are
+        (run / name).unlink()
+    (run / "test1").mkdir()
+    (run / "test1" / "postevaluation.json").write_text("{}")
+    longer = {**short, "base": {**BASE, "generations": 4}, "campaign": {"seeds": [4, 5]}}
+    assert main(["campaign", str(write_spec(tmp_path / "longer.toml", longer)), "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "extending the campaign" in printed and "variants.dynamic.generations: was 2, now 4" in printed
+    for seed in (4, 5):
+        evolve(config_from_dict({**BASE, "generations": 4, "seed": seed}), tmp_path / "alone" / f"seed-{seed}")
+        assert_same_run(out / "dynamic" / f"seed-{seed}", tmp_path / "alone" / f"seed-{seed}")
+    assert not (run / "test1").exists() and (run / "test1.gen-2" / "postevaluation.json").read_text() == "{}"
+    assert "generations = 4" in (out / "campaign.toml").read_text()
+    # shortening is not an extension
+    assert main(["campaign", str(write_spec(tmp_path / "short.toml", short)), "--out", str(out), "--quiet"]) == 2
+    assert "variants.dynamic.generations: was 4, now 2" in capsys.readouterr().err
+
+
 @pytest.mark.parametrize("spec, message", [
     ({**SPEC, "variants": {"grey": {"trial": {"perceptoin": "grey"}}}}, r"spec.toml \[variants.grey\]: unknown key 'trial.perceptoin'"),
     ({**SPEC, "variants": {"grey": {"trial": {"max_steps": 0}}}}, r"\[variants.grey\]: 'trial.max_steps' = 0 is out of range"),

@@ -1,4 +1,5 @@
 import csv
+import shutil
 import subprocess
 from pathlib import Path
 
@@ -218,25 +219,48 @@ def test_resume_without_checkpoint_refuses_when_work_was_recorded(two_saves, tmp
     _same_run(fresh, tmp_path / "straight")
 
 
-def test_finished_run_without_its_checkpoints_is_archived_not_extended(tmp_path):
+def test_finished_run_without_its_checkpoints_is_archived_and_extended_by_re_evolving_it(tmp_path):
     from roadevo.errors import RunDirError
 
     run = tmp_path / "r"
     evolve(config_from_dict({**SMALL, "generations": 3}), run)
     columns, best = deterministic_columns(run), np.load(run / "best_genomes.npy")
-    config_text = (run / "config.toml").read_text()
+    files = {name: (run / name).read_bytes() for name in ("config.toml", "generations.csv", "best_genomes.npy")}
     for name in ("checkpoint.npz", "checkpoint.prev.npz"):
         (run / name).unlink()
     state = evolve(None, run, resume=True)  # finished: nothing to do, the records come back
     assert state.next_generation == 3 and [r["generation"] for r in state.records] == [0, 1, 2]
     assert np.array_equal(np.array(state.best_genomes), best) and deterministic_columns(run) == columns
     assert not (run / "checkpoint.npz").exists()
-    with pytest.raises(RunDirError, match="cannot be extended to 6 generations"):
-        evolve(None, run, resume=True, generations=6)
-    assert (run / "config.toml").read_text() == config_text  # the refusal changed nothing
+
+    # a record the code does not reproduce: refused, naming the generation and the column; nothing changes
+    tampered = tmp_path / "tampered"
+    shutil.copytree(run, tampered)
+    lines = (tampered / "generations.csv").read_text().splitlines(keepends=True)
+    header, row = lines[0].split(","), lines[2].split(",")
+    row[header.index("mean_fitness")] = repr(float(row[header.index("mean_fitness")]) + 1e-9)
+    lines[2] = ",".join(row)
+    (tampered / "generations.csv").write_text("".join(lines))
+    before = {name: (tampered / name).read_bytes() for name in ("config.toml", "generations.csv", "best_genomes.npy")}
+    with pytest.raises(RunDirError, match="generation 1 gave mean_fitness = .* but the record says"):
+        evolve(None, tampered, resume=True, generations=6)
+    assert {name: (tampered / name).read_bytes() for name in before} == before
+    assert not (tampered / "checkpoint.npz").exists()
+
+    # extended: evolved again from generation 0, checked against the records, then continued
+    state = evolve(None, run, resume=True, generations=6)
+    assert state.next_generation == 6
+    evolve(config_from_dict({**SMALL, "generations": 6}), tmp_path / "straight")
+    assert_same_run(run, tmp_path / "straight")
+    assert (run / "generations.csv").read_bytes().startswith(files["generations.csv"])  # the records' own seconds kept
+
     np.save(run / "best_genomes.npy", best[:2])  # best genomes short of the records: not a finished run
-    with pytest.raises(RunDirError, match="missing, but generations.csv records 3 generations"):
+    for name in ("checkpoint.npz", "checkpoint.prev.npz"):
+        (run / name).unlink()
+    with pytest.raises(RunDirError, match="missing, but generations.csv records 6 generations"):
         evolve(None, run, resume=True)
+    with pytest.raises(RunDirError, match="neither resumable nor a finished, archived run"):
+        evolve(None, run, resume=True, generations=8)
 
 
 def test_unrecoverable_checkpoints_are_named(two_saves):

@@ -171,9 +171,24 @@ def _resolved_toml(spec: CampaignSpec) -> str:
     return tomli_w.dumps({"roadevo_version": __version__, **spec.resolved()})
 
 
-def claim_directory(spec: CampaignSpec, out: Path) -> None:
+def extension_changes(saved: dict, now: dict) -> tuple[list[str], list[str]]:
+    """The changes between two resolved specs, split into (extensions, others). An extension
+    continues the same runs further: a variant's ``generations`` raised, seeds added (none
+    removed), post-steps changed. Anything else would make the saved runs another campaign's."""
+    a, b = _flatten(saved), _flatten(now)
+    extensions, others = [], []
+    for line, key in ((line, line.split(":", 1)[0]) for line in spec_changes(saved, now)):
+        grows = (key.startswith("variants.") and key.endswith(".generations") and key in a and key in b
+                 and isinstance(a[key], int) and isinstance(b[key], int) and b[key] > a[key])
+        more_seeds = key == "seeds" and key in a and key in b and set(a[key]) <= set(b[key])
+        (extensions if grows or more_seeds or key.startswith("post.") else others).append(line)
+    return extensions, others
+
+
+def claim_directory(spec: CampaignSpec, out: Path) -> list[str]:
     """Save the resolved spec in a new campaign directory, or check an existing one holds the
-    same campaign; CampaignError listing every change otherwise."""
+    same campaign; CampaignError listing every change otherwise. A spec that only extends the
+    saved one (:func:`extension_changes`) replaces it: returns those changes (else [])."""
     path = out / SPEC_FILE
     if path.exists():
         saved = _read_toml(path, "the saved campaign spec")
@@ -181,12 +196,18 @@ def claim_directory(spec: CampaignSpec, out: Path) -> None:
         # through TOML both ways, so that the comparison sees the types the file can hold
         now = tomllib.loads(_resolved_toml(spec))
         now.pop("roadevo_version", None)
-        changes = spec_changes(saved, now)
-        if changes:
+        extensions, others = extension_changes(saved, now)
+        if others:
+            changes = others + extensions
             raise CampaignError(f"{path}: {spec.source} no longer describes the campaign in {out} "
                                 f"({len(changes)} change{'s' * (len(changes) > 1)}):\n  " + "\n  ".join(changes) +
-                                f"\nrerun the spec it was started with, or give another --out")
-        return
+                                f"\nrerun the spec it was started with, or give another --out (a spec may only extend "
+                                f"a campaign: raise generations, add seeds, change post-steps)")
+        if extensions:
+            from roadevo.evolution.rundir import atomic_write_bytes
+
+            atomic_write_bytes(path, _resolved_toml(spec).encode())
+        return extensions
     if out.exists() and any(out.iterdir()):
         raise CampaignError(f"{out}: not empty and holds no {SPEC_FILE}: not a campaign directory; give another --out")
     try:
@@ -196,6 +217,7 @@ def claim_directory(spec: CampaignSpec, out: Path) -> None:
         atomic_write_bytes(path, _resolved_toml(spec).encode())
     except OSError as e:
         raise OutputError(f"{out}: cannot create the campaign directory ({e.strerror})") from None
+    return []
 
 
 # --- planning and running -------------------------------------------------------------------------
@@ -251,7 +273,9 @@ class CampaignResult:
 def run_campaign(spec: CampaignSpec, out: str | Path, backend: Backend = Backend(), quiet: bool = False) -> CampaignResult:
     """Run (or continue) the campaign of ``spec`` in ``out`` on ``backend``, then write its aggregate."""
     out = Path(out).absolute()  # tasks on other nodes get absolute paths into the shared storage
-    claim_directory(spec, out)
+    extensions = claim_directory(spec, out)
+    if not quiet and extensions:
+        print(f"{out}: extending the campaign:\n  " + "\n  ".join(extensions))
     plan, finished, done = campaign_plan(spec, out)
     if not quiet and finished:
         print(f"{out}: {len(finished)} of {len(plan)} runs finished already")

@@ -103,10 +103,15 @@ def execute_run(run: PlannedRun, generations: int | None, report: Callable) -> R
     best fitness; 'done'. Safe to repeat after a kill at any point."""
     from roadevo.config import config_from_dict
     from roadevo.evolution.run import evolve
-    from roadevo.evolution.rundir import CONFIG_FILE
+    from roadevo.evolution.rundir import CONFIG_FILE, GENERATIONS_FILE, read_generations
 
     cfg = None if run.config is None else config_from_dict(run.config, f"{run.out}")
     resume = cfg is None or (run.out / CONFIG_FILE).exists()
+    if generations is None and resume and cfg is not None:
+        generations = cfg.generations  # a planned run longer than the one on disk extends it
+    before = len(read_generations(run.out)) if resume and (run.out / GENERATIONS_FILE).exists() else 0
+    if generations is not None and 0 < before < generations:
+        keep_stale_post_steps(run.out, before)
     report("start", run.index)
     state = evolve(cfg, run.out, resume=resume, generations=generations,
                    on_generation=lambda rec, total: report("gen", run.index, rec["generation"] + 1, total, rec["best_fitness"]))
@@ -116,6 +121,20 @@ def execute_run(run: PlannedRun, generations: int | None, report: Callable) -> R
         run_post_steps(run.out, PostSteps(**run.post))
     report("done", run.index)
     return _summary(run.seed, run.out, state.records)
+
+
+def keep_stale_post_steps(run_dir: Path, generations: int) -> None:
+    """Move the post-steps of a run about to be extended beyond ``generations`` aside, as
+    ``test1.gen-N/`` and so on: they describe the shorter run, and the extended one gets its own."""
+    from roadevo.campaigns.post_steps import TEST1_DIR, TEST2_DIR
+
+    for name in (TEST1_DIR, TEST2_DIR):
+        stale, kept = run_dir / name, run_dir / f"{name}.gen-{generations}"
+        if stale.exists():
+            if kept.exists():
+                raise RunDirError(f"{stale}: the run is being extended beyond {generations} generations and its "
+                                  f"post-steps must move aside, but {kept} exists already")
+            stale.rename(kept)
 
 
 _progress_queue = None

@@ -27,7 +27,8 @@ escaped the blind driver, road followers, runs that solve all three scenes, best
 Test I, with 95 % intervals).
 
 Rerunning the same command skips finished runs and resumes interrupted ones exactly; a spec
-that changed under an existing campaign is refused, naming what changed.
+that changed under an existing campaign is refused, naming what changed, unless it only extends
+the campaign (generations raised, seeds added, post-steps changed: docs/campaigns.md).
 
 examples:
   roadevo campaign experiments/paper.campaign.toml --out runs/paper

@@ -23,7 +23,7 @@ import numpy as np
 from roadevo.config import ExperimentConfig, config_to_toml, load_config
 from roadevo.controller.ctrnn import N_GENES
 from roadevo.errors import RunDirError
-from roadevo.evolution.rundir import (CHECKPOINT_FILE, CONFIG_FILE, GENERATIONS_FILE, RunState,
+from roadevo.evolution.rundir import (BEST_GENOMES_FILE, CHECKPOINT_FILE, CONFIG_FILE, GENERATIONS_FILE, RunState,
                                       archived_state, atomic_write_bytes, has_checkpoint, load_checkpoint, read_generations, require_run_dir, save_checkpoint)
 from roadevo.optim import Optimizer, get_optimizer
 from roadevo.optim.ga_operators import rank
@@ -85,13 +85,26 @@ def _generations_done(out: Path) -> int:
     return len(read_generations(out)) if (out / GENERATIONS_FILE).exists() else 0
 
 
-def prepare_run_dir(out: Path, cfg: ExperimentConfig | None, resume: bool, generations: int | None = None) -> tuple[ExperimentConfig, RunState]:
+@dataclasses.dataclass(frozen=True)
+class Recorded:
+    """An archived run's records, which its re-evolution must reproduce before it goes on."""
+
+    records: list[dict]
+    best_genomes: np.ndarray
+
+
+def prepare_run_dir(out: Path, cfg: ExperimentConfig | None, resume: bool,
+                    generations: int | None = None) -> tuple[ExperimentConfig, RunState, Recorded | None]:
     """Create a run directory for ``cfg``, or with ``resume`` reopen one (its saved config rules;
-    ``generations`` may extend it). Returns the config to use and the state to continue from.
+    ``generations`` may extend it). Returns the config to use, the state to continue from and,
+    for an archived run being extended, the records its re-evolution must match (else None).
 
     Resuming without any checkpoint starts from generation 0 only when nothing was recorded
     (a run killed before its first save); otherwise generations.csv holds work the directory
-    can no longer continue exactly, and the run is refused rather than silently restarted."""
+    can no longer continue exactly, and the run is refused rather than silently restarted.
+    The one exception is an archived run (finished, checkpoints deleted) that is extended: it
+    is evolved again from generation 0, and each re-evolved generation must equal its record
+    (a run is a pure function of its config) before the new generations are added."""
     cfg_path = out / CONFIG_FILE
     if resume:
         require_run_dir(out, CONFIG_FILE)
@@ -102,21 +115,28 @@ def prepare_run_dir(out: Path, cfg: ExperimentConfig | None, resume: bool, gener
             done = _generations_done(out)
             if generations < done:
                 raise RunDirError(f"{out}: cannot shorten the run to {generations} generations: {done} are done")
+            recorded = None
             if done and not has_checkpoint(out):
-                raise RunDirError(f"{out / CHECKPOINT_FILE}: missing, but {GENERATIONS_FILE} records {done} generations: "
-                                  f"the run cannot be extended to {generations} generations (its last population is gone)")
+                archived = archived_state(out, saved)
+                if archived is None:
+                    raise RunDirError(f"{out / CHECKPOINT_FILE}: missing, but {GENERATIONS_FILE} records {done} generations "
+                                      f"of {saved.generations}: the run cannot be extended to {generations} generations "
+                                      f"(it is neither resumable nor a finished, archived run)")
+                recorded = Recorded(archived.records, np.array(archived.best_genomes))
             saved = dataclasses.replace(saved, generations=generations)
+            if recorded is not None:  # config.toml changes once the records are reproduced
+                return saved, initial_state(saved), recorded
             atomic_write_bytes(cfg_path, config_to_toml(saved).encode())
         if not has_checkpoint(out):
             archived = archived_state(out, saved)
             if archived is not None:
-                return saved, archived
+                return saved, archived, None
             done = _generations_done(out)
             if done:
                 raise RunDirError(f"{out / CHECKPOINT_FILE}: missing, but {GENERATIONS_FILE} records {done} generations: "
                                   f"the run cannot be resumed exactly (move {out} away to start it again)")
-            return saved, initial_state(saved)
-        return saved, load_checkpoint(out, saved)
+            return saved, initial_state(saved), None
+        return saved, load_checkpoint(out, saved), None
     if cfg is None:
         raise ValueError("a new run needs a config")
     if generations is not None:
@@ -125,7 +145,7 @@ def prepare_run_dir(out: Path, cfg: ExperimentConfig | None, resume: bool, gener
         raise RunDirError(f"{out}: already holds a run; use --resume to continue it or choose another --out")
     out.mkdir(parents=True, exist_ok=True)
     atomic_write_bytes(cfg_path, config_to_toml(cfg).encode())
-    return cfg, initial_state(cfg)
+    return cfg, initial_state(cfg), None
 
 
 def evolve(cfg: ExperimentConfig | None, out: str | Path, resume: bool = False, generations: int | None = None,
@@ -136,7 +156,8 @@ def evolve(cfg: ExperimentConfig | None, out: str | Path, resume: bool = False, 
     out = Path(out)
     if cfg is not None:
         get_optimizer(cfg.optimizer.name)  # a missing optional library fails before the run directory exists
-    cfg, state = prepare_run_dir(out, cfg, resume, generations)
+    cfg, state, recorded = prepare_run_dir(out, cfg, resume, generations)
+    replayed = len(recorded.records) if recorded else 0
     opt = get_optimizer(cfg.optimizer.name)
     params = opt.params_of(cfg)
     if cfg.run.threads:
@@ -164,18 +185,38 @@ def evolve(cfg: ExperimentConfig | None, out: str | Path, resume: bool = False, 
         for s in scene_ids:
             rec[f"best_scene{s}_fitness"] = float(np.mean([f for f, env in zip(per_env, envs) if env.scene.name == f"scene{s}"]))
         rec["nonfinite_trials"] = int(results.nonfinite.sum())
+        if g < replayed:
+            check_reproduced(out, g, rec, state.population[best], recorded)
         state.best_genomes.append(state.population[best].copy())
         state.population, state.optimizer_state = _tell_ask(opt, params, cfg, g, state, fitness)
         state.next_generation = g + 1
-        rec["seconds"] = time.perf_counter() - t0
+        # a re-evolved generation keeps its record's seconds: the file then keeps the original run's times
+        rec["seconds"] = recorded.records[g]["seconds"] if g < replayed else time.perf_counter() - t0
         state.records.append(rec)
         done = state.next_generation >= cfg.generations
-        if done or time.monotonic() - last_save >= cfg.run.checkpoint_seconds:
+        if state.next_generation < replayed:
+            pass  # nothing to save while the records are being reproduced: the directory stays as it was
+        elif done or state.next_generation == replayed or time.monotonic() - last_save >= cfg.run.checkpoint_seconds:
+            if state.next_generation == replayed:
+                atomic_write_bytes(out / CONFIG_FILE, config_to_toml(cfg).encode())
             save_checkpoint(out, cfg, state)
             last_save = time.monotonic()
         if on_generation:
             on_generation(rec, cfg.generations)
     return state
+
+
+def check_reproduced(out: Path, generation: int, record: dict, best_genome: np.ndarray, recorded: Recorded) -> None:
+    """Raise RunDirError unless re-evolved ``generation`` equals the archived record, bit for bit."""
+    expected = recorded.records[generation]
+    for column, value in record.items():
+        if column != "seconds" and not (value == expected[column] or (value != value and expected[column] != expected[column])):
+            raise RunDirError(f"{out / GENERATIONS_FILE}: re-evolving the archived run to extend it, generation {generation} "
+                              f"gave {column} = {value!r}, but the record says {expected[column]!r}: this code does not "
+                              f"reproduce the run (restore its checkpoint to extend it); the run directory is unchanged")
+    if not np.array_equal(best_genome, recorded.best_genomes[generation]):
+        raise RunDirError(f"{out / BEST_GENOMES_FILE}: re-evolving the archived run to extend it, generation {generation}'s "
+                          f"best genome differs from the recorded one: this code does not reproduce the run")
 
 
 def _tell_ask(opt: Optimizer, params, cfg: ExperimentConfig, g: int, state: RunState, fitness: np.ndarray):
