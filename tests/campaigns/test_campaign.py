@@ -103,6 +103,25 @@ def test_a_spec_that_extends_the_campaign_continues_its_runs(tmp_path, capsys):
     assert "variants.dynamic.generations: was 4, now 2" in capsys.readouterr().err
 
 
+def test_so_far_aggregates_only_the_finished_runs_and_changes_nothing(tmp_path, capsys):
+    spec = {**SPEC, "base": {**BASE, "generations": 2}, "variants": {"dynamic": {}}}
+    spec_file, out = write_spec(tmp_path / "spec.toml", spec), tmp_path / "out"
+    assert main(["campaign", str(spec_file), "--out", str(out), "--so-far"]) == 2
+    assert "holds no campaign.toml" in capsys.readouterr().err
+    assert main(["campaign", str(spec_file), "--out", str(out), "--quiet"]) == 0
+    run = out / "dynamic" / "seed-5"
+    lines = (run / "generations.csv").read_text().splitlines(keepends=True)
+    (run / "generations.csv").write_text("".join(lines[:-1]))  # seed 5 as if still running
+    before = {p: p.stat().st_mtime_ns for p in out.glob("*/seed-*/*")}
+    assert main(["campaign", str(spec_file), "--out", str(out), "--so-far"]) == 0
+    assert "1 of 2 runs finished" in capsys.readouterr().out
+    assert [r["seed"] for r in csv.DictReader(open(out / "so-far" / "runs.csv"))] == ["4"]
+    assert {p: p.stat().st_mtime_ns for p in out.glob("*/seed-*/*")} == before
+    other = write_spec(tmp_path / "other.toml", {**spec, "base": {**BASE, "generations": 3}})
+    assert main(["campaign", str(other), "--out", str(out), "--so-far"]) == 2
+    assert "is not the spec of the campaign" in capsys.readouterr().err
+
+
 @pytest.mark.parametrize("spec, message", [
     ({**SPEC, "variants": {"grey": {"trial": {"perceptoin": "grey"}}}}, r"spec.toml \[variants.grey\]: unknown key 'trial.perceptoin'"),
     ({**SPEC, "variants": {"grey": {"trial": {"max_steps": 0}}}}, r"\[variants.grey\]: 'trial.max_steps' = 0 is out of range"),

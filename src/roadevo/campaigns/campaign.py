@@ -291,6 +291,31 @@ def run_campaign(spec: CampaignSpec, out: str | Path, backend: Backend = Backend
     return CampaignResult(out, summaries, files)
 
 
+SO_FAR_DIR = "so-far"
+"""Where ``--so-far`` writes the aggregate of a campaign's finished runs."""
+
+
+def aggregate_so_far(spec: CampaignSpec, out: str | Path) -> tuple[Path, ...]:
+    """The aggregate of the runs of the campaign in ``out`` finished so far (evolved and
+    post-evaluated), in ``out/so-far/``; it starts nothing and changes no run, so it may be
+    called while the campaign runs. ``spec`` must be the one the campaign runs with."""
+    out = Path(out)
+    path = out / SPEC_FILE
+    if not path.exists():
+        raise CampaignError(f"{out}: holds no {SPEC_FILE}: not a campaign directory")
+    saved = _read_toml(path, "the saved campaign spec")
+    now = tomllib.loads(_resolved_toml(spec))
+    changes = spec_changes({k: v for k, v in saved.items() if k != "roadevo_version"},
+                           {k: v for k, v in now.items() if k != "roadevo_version"})
+    if changes:
+        raise CampaignError(f"{path}: {spec.source} is not the spec of the campaign in {out}:\n  " + "\n  ".join(changes))
+    plan, finished, _ = campaign_plan(spec, out)
+    only = {(run.label.split("/")[0], run.seed) for run in plan if run.index in finished}
+    (out / SO_FAR_DIR).mkdir(exist_ok=True)
+    heading = f"{len(only)} of {len(plan)} runs finished (evolved and post-evaluated) when this was written.\n\n"
+    return write_aggregate(spec, out, only, out / SO_FAR_DIR, heading)
+
+
 def summary_of(run: Path, seed: int) -> RunSummary:
     """The summary of a finished run, from its files."""
     from roadevo.evolution.rundir import read_generations
@@ -453,17 +478,22 @@ def aggregate_figure(aggregates: list[dict], path: Path) -> None:
         raise OutputError(f"{path}: cannot write ({e.strerror})") from None
 
 
-def write_aggregate(spec: CampaignSpec, out: Path) -> tuple[Path, ...]:
-    """runs.csv (one row per run), aggregate.csv/.md (one row per variant) and aggregate.png."""
+def write_aggregate(spec: CampaignSpec, out: Path, only: set[tuple[str, int]] | None = None,
+                    dest: Path | None = None, heading: str = "") -> tuple[Path, ...]:
+    """runs.csv (one row per run), aggregate.csv/.md (one row per variant) and aggregate.png,
+    in ``dest`` (default ``out``); ``only``: the (variant, seed) runs to include (default all);
+    ``heading``: a first line for aggregate.md."""
     from roadevo.analysis.tables import write_dicts
 
-    runs = [run_outcome(v, s, run_dir(out, v, s)) for v in spec.variants for s in spec.seeds]
+    dest = out if dest is None else dest
+    runs = [run_outcome(v, s, run_dir(out, v, s)) for v in spec.variants for s in spec.seeds
+            if only is None or (v, s) in only]
     aggregates = [variant_aggregate(v, [r for r in runs if r["variant"] == v]) for v in spec.variants]
-    paths = (out / RUNS_CSV, out / AGGREGATE_CSV, out / AGGREGATE_MD, out / AGGREGATE_PNG)
+    paths = (dest / RUNS_CSV, dest / AGGREGATE_CSV, dest / AGGREGATE_MD, dest / AGGREGATE_PNG)
     write_dicts(paths[0], runs)
     write_dicts(paths[1], aggregates)
     try:
-        paths[2].write_text(aggregate_markdown(aggregates))
+        paths[2].write_text(heading + aggregate_markdown(aggregates))
     except OSError as e:
         raise OutputError(f"{paths[2]}: cannot write ({e.strerror})") from None
     aggregate_figure(aggregates, paths[3])

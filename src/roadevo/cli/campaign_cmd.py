@@ -76,16 +76,25 @@ def register(sub) -> None:
     p.add_argument("--out", type=Path, required=True, help="campaign directory (rerun with the same one to continue)")
     add_backend_arguments(p)
     p.add_argument("--print-spec", action="store_true", help="print the resolved spec as TOML and exit")
+    p.add_argument("--so-far", action="store_true",
+                   help="write the aggregate of the runs finished so far to OUT/so-far/ and exit (starts nothing; "
+                        "safe while the campaign runs)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
 
 def run(args) -> int:
-    from roadevo.campaigns.campaign import _resolved_toml, load_spec, run_campaign
+    from roadevo.campaigns.campaign import _resolved_toml, aggregate_so_far, load_spec, run_campaign
 
     spec = load_spec(args.spec)
     if args.print_spec:
         print(_resolved_toml(spec), end="")
+        return 0
+    if args.so_far:
+        files = aggregate_so_far(spec, args.out)
+        if not args.quiet:
+            print(files[2].read_text(), end="")
+            print(f"wrote {', '.join(str(f) for f in files)}")
         return 0
     run_campaign(spec, args.out, backend_from_args(args), args.quiet)
     return 0
