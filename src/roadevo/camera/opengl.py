@@ -57,18 +57,22 @@ void main() {
 }
 """
 
-_TILE_FS = """
+# Road tiles and ground share their fragment shader but for the colour: a tile keeps its
+# texture's alpha (the faded edge blends into the ground), the ground is opaque.
+_DISTANCE_CLIPPED_FS = """
 #version 330
 uniform sampler2D tex;
 uniform float far_m;
 in vec3 v_rel;
 in vec2 v_st;
 out vec4 colour;
-void main() {
+void main() {{
     if (length(v_rel) > far_m) discard;
-    colour = texture(tex, v_st);
-}
+    colour = {colour};
+}}
 """
+
+_TILE_FS = _DISTANCE_CLIPPED_FS.format(colour="texture(tex, v_st)")
 
 # The ground quad follows the camera (it only has to reach past ``far_m``) and its texture
 # coordinates come from the world position; the camera position is passed modulo the
@@ -91,18 +95,7 @@ void main() {
 }
 """
 
-_GROUND_FS = """
-#version 330
-uniform sampler2D tex;
-uniform float far_m;
-in vec3 v_rel;
-in vec2 v_st;
-out vec4 colour;
-void main() {
-    if (length(v_rel) > far_m) discard;
-    colour = vec4(texture(tex, v_st).rgb, 1.0);
-}
-"""
+_GROUND_FS = _DISTANCE_CLIPPED_FS.format(colour="vec4(texture(tex, v_st).rgb, 1.0)")
 
 # The sky is a full-screen pass drawn first: every pixel gets the panorama in its ray's
 # world direction, and the ground overwrites it where it is near enough. Computing the ray
