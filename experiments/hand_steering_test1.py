@@ -18,7 +18,9 @@ scene: a fixed-colour driver, which must fail where its H or L channel is the no
 If the rule completes a road type, that road type is drivable through the grid and the
 evolved agents' failures there are the search's (docs/results.md, "Test I ceiling").
 
-    python experiments/hand_steering_test1.py --out docs/results/hand-steering-test1
+    python experiments/hand_steering_test1.py --out docs/results/hand-steering-test1 \\
+        --agent docs/results/lab-campaign/dynamic/seed-113/test1/test1.csv:113-1214 \\
+        --agent docs/results/lab-campaign/dynamic/seed-115/test1/test1.csv:115-1978
     python experiments/hand_steering_test1.py --steering difference --slow 0 0.5 \\
         --out docs/results/hand-steering-test1/difference
 """
@@ -34,6 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
+from roadevo.analysis.tables import read_trials_csv
 from roadevo.envs.gymnasium_env import RoadFollowingEnv
 from roadevo.evaluation.postevaluation import DEFAULT_SUITE_SEED, POSTEVAL_MAX_STEPS, TEST1_SCENES, test1_suite
 from roadevo.scene.texture import TABLE1
@@ -119,6 +122,43 @@ def summary(rows: list[dict]) -> dict:
     return {key: round(100.0 * sum(v) / len(v), 1) for key, v in groups.items()}
 
 
+ROAD_TYPES = ("straight", "random 20", "random 30", "random 40", "random 50", "bend 20", "bend 30", "bend 40")
+
+
+def agent_rows(spec: str) -> tuple[str, list[dict]]:
+    """'TEST1_CSV:AGENT' -> (AGENT, its rows of that Test I trials file), for the figure."""
+    path, _, agent = spec.rpartition(":")
+    if not path or not agent:
+        raise SystemExit(f"--agent {spec!r}: expected TEST1_CSV:AGENT, e.g. docs/results/lab-campaign/dynamic/seed-113/test1/test1.csv:113-1214")
+    rows = [r for r in read_trials_csv(path) if r["agent"] == agent]
+    if not rows:
+        raise SystemExit(f"{path}: no trials of agent {agent!r}")
+    return agent, rows
+
+
+def figure(drivers: dict[str, list[dict]], path: Path) -> None:
+    """Success by road type, one bar per driver."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(12, 3.8))
+    width = 0.8 / len(drivers)
+    for k, (label, rows) in enumerate(drivers.items()):
+        s = summary(rows)
+        ax.bar(np.arange(len(ROAD_TYPES)) + (k - (len(drivers) - 1) / 2) * width, [s.get(t, 0.0) for t in ROAD_TYPES],
+               width, label=f"{label} ({s['all']:.1f} %)")
+    ax.set_xticks(np.arange(len(ROAD_TYPES)), ROAD_TYPES)
+    ax.set_ylabel("Test I success, %")
+    ax.set_ylim(0, 105)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    ax.set_title("Test I by road type: the hand-written ceiling and evolved agents (all scenes and headings)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
 def write_csv(path: Path, rows: list[dict]) -> None:
     with open(path, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0]))
@@ -128,7 +168,8 @@ def write_csv(path: Path, rows: list[dict]) -> None:
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--out", type=Path, required=True, help="folder for grid.csv, trials.csv, check-trials.csv, summary.json")
+    p.add_argument("--out", type=Path, required=True,
+                   help="folder for grid.csv, trials.csv, check-trials.csv, summary.json, figure.png")
     p.add_argument("--k-near", type=float, nargs="+", default=[0.5, 0.8, 1.5])
     p.add_argument("--k-far", type=float, nargs="+", default=[0.0, 0.2])
     p.add_argument("--slow", type=float, nargs="+", default=[0.5, 0.8])
@@ -137,6 +178,8 @@ def main(argv=None) -> int:
                         "difference: the DifferenceRule (grid over --gain, --slow)")
     p.add_argument("--gain", type=float, nargs="+", default=[1.0, 2.0, 4.0, 8.0])
     p.add_argument("--mix", default="scene-aware", choices=["scene-aware", "scene-1", "scene-2", "scene-3"])
+    p.add_argument("--agent", action="append", default=[], metavar="TEST1_CSV:AGENT",
+                   help="an evolved agent's Test I trials to draw beside the rule in figure.png (repeatable)")
     p.add_argument("--check-seed", type=int, default=DEFAULT_SUITE_SEED + 1,
                    help="suite seed of the rerun of the best rule on other Test I roads and noise")
     a = p.parse_args(argv)
@@ -159,6 +202,7 @@ def main(argv=None) -> int:
     result = {"mix": a.mix, "steering": a.steering, "rule": asdict(best[2]), "suite_seed": DEFAULT_SUITE_SEED, "test1": best[0],
               "check_seed": a.check_seed, "check": summary(check)}
     (a.out / "summary.json").write_text(json.dumps(result, indent=2) + "\n")
+    figure({f"rule, {a.mix}": best[1], **dict(agent_rows(spec) for spec in a.agent)}, a.out / "figure.png")
     print(f"best rule {asdict(best[2])}: Test I {best[0]['all']} % (suite {DEFAULT_SUITE_SEED}), "
           f"{result['check']['all']} % on suite {a.check_seed}")
     return 0
