@@ -14,7 +14,8 @@ def _records(mean, best=None):
 def test_wilson_by_hand():
     lo, hi = wilson_interval(2, 10)  # standard table value: 0.057 .. 0.510
     assert math.isclose(lo, 0.0567, abs_tol=5e-4) and math.isclose(hi, 0.5098, abs_tol=5e-4)
-    assert math.isclose(wilson_interval(0, 10)[0], 0.0, abs_tol=1e-12) and math.isclose(wilson_interval(10, 10)[1], 1.0)
+    for n in (1, 2, 3, 10, 20):  # exactly 0 and 1: a bound of 1e-15 past the estimate breaks error bars
+        assert wilson_interval(0, n)[0] == 0.0 and wilson_interval(n, n)[1] == 1.0
     assert all(math.isnan(v) for v in wilson_interval(0, 0))
 
 
