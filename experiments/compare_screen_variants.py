@@ -1,0 +1,142 @@
+"""Compare the variants of one or more screening campaigns with a baseline variant, run by run.
+
+Reads the campaigns' runs.csv (the final one, or the one of ``roadevo campaign ... --so-far``)
+and, per variant, sets its runs against the baseline's: escapes and road followers (counts,
+Fisher's exact test), each run's best Test I success (median, Mann–Whitney U / n1 n2 and its
+exact p) and the runs that solve all three scenes. Every variant is compared with the same
+baseline, so the p-values are many comparisons: read them as a ranking for what to promote to
+full runs, not as results. Writes OUT/variants.md, OUT/variants.csv and OUT/variants.png (each
+run's best Test I, a dot per run).
+
+    roadevo campaign experiments/reliable-screen.campaign.toml --out docs/results/reliable-screen --so-far
+    roadevo campaign experiments/test-like-screen.campaign.toml --out docs/results/test-like-screen --so-far
+    python experiments/compare_screen_variants.py docs/results/reliable-screen/so-far/runs.csv \\
+        docs/results/test-like-screen/so-far/runs.csv --baseline lab --out docs/results/screens-500
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import statistics
+from pathlib import Path
+
+import numpy as np
+
+from roadevo.evaluation.outcomes import fisher_exact_test, rank_sum_test, wilson_interval
+
+
+def read_runs(paths: list[Path]) -> dict[str, list[dict]]:
+    """Runs by variant, in file order; a variant found in two files is refused (ambiguous)."""
+    variants: dict[str, list[dict]] = {}
+    seen: dict[str, Path] = {}
+    for path in paths:
+        with open(path, newline="") as f:
+            rows = list(csv.DictReader(f))
+        for row in rows:
+            v = row["variant"]
+            if v in seen and seen[v] != path:
+                raise SystemExit(f"{path}: variant {v!r} is also in {seen[v]}: give each variant once")
+            seen[v] = path
+            variants.setdefault(v, []).append(row)
+    return variants
+
+
+def test1_pct(row: dict) -> float | None:
+    return float(row["test1_success_pct"]) if row["test1_success_pct"] != "" else None
+
+
+def count(rows: list[dict], column: str) -> int:
+    return sum(int(r[column]) for r in rows if r[column] != "")
+
+
+def compare(variants: dict[str, list[dict]], baseline: str) -> list[dict]:
+    if baseline not in variants:
+        raise SystemExit(f"no runs of the baseline variant {baseline!r} (have: {', '.join(variants)})")
+    base = variants[baseline]
+    base_t1 = [x for x in map(test1_pct, base) if x is not None]
+    out = []
+    for name, rows in variants.items():
+        n = len(rows)
+        t1 = [x for x in map(test1_pct, rows) if x is not None]
+        esc, fol = count(rows, "escaped"), count(rows, "follower")
+        solved = count(rows, "solves_all_scenes")
+        row = {"variant": name, "runs": n, "escaped": esc, "followers": fol, "tested": len(t1), "solved": solved,
+               "test1_median": statistics.median(t1) if t1 else float("nan"), "test1_max": max(t1) if t1 else float("nan"),
+               "seeds": " ".join(r["seed"] for r in rows)}
+        lo, hi = wilson_interval(solved, len(t1))
+        row.update({"solved_lo": 100 * lo, "solved_hi": 100 * hi})
+        if name != baseline:
+            row["escaped_p"] = fisher_exact_test(esc, n, count(base, "escaped"), len(base))
+            row["followers_p"] = fisher_exact_test(fol, n, count(base, "follower"), len(base))
+            if t1 and base_t1:
+                u, p = rank_sum_test(t1, base_t1)
+                row.update({"test1_u": u / (len(t1) * len(base_t1)), "test1_p": p})
+        out.append(row)
+    return out
+
+
+def markdown(rows: list[dict], baseline: str) -> str:
+    f = lambda v, d=1: "—" if v is None or v != v else f"{v:.{d}f}"  # noqa: E731
+    lines = [f"| variant | runs | escaped (vs {baseline}: Fisher p) | road followers (p) | solve all three scenes [95 %] | "
+             f"runs' best Test I: median, max, % | vs {baseline}: U/n1n2, p |", "|---|---:|---|---|---|---|---|"]
+    for r in rows:
+        vs = r["variant"] == baseline
+        esc_p = "" if vs else f" (p = {f(r['escaped_p'], 2)})"
+        fol_p = "" if vs else f" (p = {f(r['followers_p'], 2)})"
+        t1_vs = "baseline" if vs else f"{f(r.get('test1_u'), 2)}, p = {f(r.get('test1_p'), 3)}"
+        lines.append(f"| {r['variant']} | {r['runs']} | {r['escaped']} of {r['runs']}{esc_p} | {r['followers']} of {r['runs']}{fol_p} | "
+                     f"{r['solved']} of {r['tested']} [{f(r['solved_lo'], 0)}–{f(r['solved_hi'], 0)} %] | "
+                     f"{f(r['test1_median'])}, {f(r['test1_max'])} | {t1_vs} |")
+    return "\n".join(lines) + "\n"
+
+
+def figure(variants: dict[str, list[dict]], baseline: str, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = list(variants)
+    fig, ax = plt.subplots(figsize=(1.2 * len(names) + 2, 3.6))
+    rng = np.random.default_rng(0)  # horizontal jitter only, so that equal values stay visible
+    for k, name in enumerate(names):
+        t1 = [x for x in map(test1_pct, variants[name]) if x is not None]
+        ax.plot(k + rng.uniform(-0.15, 0.15, len(t1)), t1, "o", color="k" if name == baseline else f"C{k % 10}", alpha=0.8)
+        if t1:
+            ax.hlines(statistics.median(t1), k - 0.3, k + 0.3, color="grey")
+    ax.axhline(50, color="grey", ls=":", lw=1)
+    ax.set_xticks(range(len(names)), names, rotation=30, ha="right", fontsize=8)
+    ax.set_ylabel("run's best Test I success, %")
+    ax.set_ylim(0, 100)
+    ax.set_title("Each run's best Test I agent (a dot a run; bar: median)", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("runs_csv", type=Path, nargs="+", help="runs.csv of a campaign (or of its so-far/)")
+    p.add_argument("--baseline", default="lab", help="the variant every other is compared with (default: lab)")
+    p.add_argument("--out", type=Path, required=True, help="folder for variants.md, variants.csv, variants.png")
+    a = p.parse_args(argv)
+    for path in a.runs_csv:
+        if not path.exists():
+            raise SystemExit(f"{path}: no such runs.csv")
+    variants = read_runs(a.runs_csv)
+    rows = compare(variants, a.baseline)
+    a.out.mkdir(parents=True, exist_ok=True)
+    columns = list(dict.fromkeys(k for r in rows for k in r))
+    with open(a.out / "variants.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=columns)
+        w.writeheader()
+        w.writerows(rows)
+    (a.out / "variants.md").write_text(markdown(rows, a.baseline))
+    figure(variants, a.baseline, a.out / "variants.png")
+    print((a.out / "variants.md").read_text(), end="")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,53 @@
+"""experiments/compare_screen_variants.py on hand-made runs.csv files."""
+
+import csv
+import importlib.util
+import sys
+from pathlib import Path
+
+import pytest
+
+SCRIPT = Path(__file__).resolve().parents[1] / "experiments" / "compare_screen_variants.py"
+COLUMNS = ("variant", "seed", "escaped", "follower", "test1_success_pct", "solves_all_scenes")
+
+
+def load_script():
+    spec = importlib.util.spec_from_file_location("compare_screen_variants", SCRIPT)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+def write_runs(path: Path, rows: list[tuple]) -> Path:
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(COLUMNS)
+        w.writerows(rows)
+    return path
+
+
+def test_variants_against_the_baseline(tmp_path, capsys):
+    script = load_script()
+    a = write_runs(tmp_path / "a.csv", [("lab", 1, 0, 0, 1.0, 0), ("lab", 2, 1, 0, 2.0, 0), ("lab", 3, 1, 1, 3.0, 0)])
+    b = write_runs(tmp_path / "b.csv", [("wide", 1, 1, 1, 10.0, 0), ("wide", 2, 1, 1, 60.0, 1), ("wide", 3, 1, 1, 20.0, 0)])
+    assert script.main([str(a), str(b), "--out", str(tmp_path / "out")]) == 0
+    rows = {r["variant"]: r for r in csv.DictReader(open(tmp_path / "out" / "variants.csv"))}
+    wide = rows["wide"]
+    assert (wide["escaped"], wide["followers"], wide["solved"], wide["tested"]) == ("3", "3", "1", "3")
+    assert float(wide["test1_median"]) == 20.0 and float(wide["test1_max"]) == 60.0
+    # every wide run beats every lab run: U/n1n2 = 1, exact two-sided p = 2 / C(6, 3) = 0.1
+    assert float(wide["test1_u"]) == 1.0 and float(wide["test1_p"]) == pytest.approx(0.1)
+    assert rows["lab"]["test1_p"] == ""
+    assert "| wide | 3 | 3 of 3 (p = 1.00) |" in capsys.readouterr().out
+    assert (tmp_path / "out" / "variants.png").stat().st_size > 0
+
+
+def test_a_variant_in_two_files_or_a_missing_baseline_is_refused(tmp_path):
+    script = load_script()
+    a = write_runs(tmp_path / "a.csv", [("lab", 1, 0, 0, 1.0, 0)])
+    b = write_runs(tmp_path / "b.csv", [("lab", 2, 0, 0, 1.0, 0)])
+    with pytest.raises(SystemExit, match="variant 'lab' is also in"):
+        script.main([str(a), str(b), "--out", str(tmp_path / "out")])
+    with pytest.raises(SystemExit, match="no runs of the baseline variant 'grey'"):
+        script.main([str(a), "--baseline", "grey", "--out", str(tmp_path / "out")])
