@@ -3,7 +3,8 @@
 Reads the campaigns' runs.csv (the final one, or the one of ``roadevo campaign ... --so-far``)
 and, per variant, sets its runs against the baseline's: escapes and road followers (counts,
 Fisher's exact test), each run's best Test I success (median, Mann–Whitney U / n1 n2 and its
-exact p) and the runs that solve all three scenes. Every variant is compared with the same
+exact p), the runs that solve all three scenes, and the median number of flat generations
+(fitness standard deviation < 0.5: the whole population scores alike). Every variant is compared with the same
 baseline, so the p-values are many comparisons: read them as a ranking for what to promote to
 full runs, not as results. Writes OUT/variants.md, OUT/variants.csv and OUT/variants.png (each
 run's best Test I, a dot per run).
@@ -24,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from roadevo.evaluation.outcomes import fisher_exact_test, rank_sum_test, wilson_interval
+from roadevo.evolution.rundir import GENERATIONS_FILE, read_generations
 
 
 def read_runs(paths: list[Path]) -> dict[str, list[dict]]:
@@ -46,6 +48,19 @@ def test1_pct(row: dict) -> float | None:
     return float(row["test1_success_pct"]) if row["test1_success_pct"] != "" else None
 
 
+FLAT_STD = 0.5
+"""A generation whose fitness standard deviation is below this is flat: every individual scores
+alike, as a population of identical saturated blind drivers does, and ranks carry no information."""
+
+
+def flat_generations(row: dict) -> int | None:
+    """Generations of the run with a flat population (None without a readable run directory)."""
+    run_dir = Path(row.get("run_dir") or "")
+    if not row.get("run_dir") or not (run_dir / GENERATIONS_FILE).exists():
+        return None
+    return sum(r["std_fitness"] < FLAT_STD for r in read_generations(run_dir))
+
+
 def count(rows: list[dict], column: str) -> int:
     return sum(int(r[column]) for r in rows if r[column] != "")
 
@@ -61,8 +76,10 @@ def compare(variants: dict[str, list[dict]], baseline: str) -> list[dict]:
         t1 = [x for x in map(test1_pct, rows) if x is not None]
         esc, fol = count(rows, "escaped"), count(rows, "follower")
         solved = count(rows, "solves_all_scenes")
+        flat = [x for x in map(flat_generations, rows) if x is not None]
         row = {"variant": name, "runs": n, "escaped": esc, "followers": fol, "tested": len(t1), "solved": solved,
                "test1_median": statistics.median(t1) if t1 else float("nan"), "test1_max": max(t1) if t1 else float("nan"),
+               "flat_generations_median": statistics.median(flat) if flat else float("nan"),
                "seeds": " ".join(r["seed"] for r in rows)}
         lo, hi = wilson_interval(solved, len(t1))
         row.update({"solved_lo": 100 * lo, "solved_hi": 100 * hi})
@@ -79,7 +96,8 @@ def compare(variants: dict[str, list[dict]], baseline: str) -> list[dict]:
 def markdown(rows: list[dict], baseline: str) -> str:
     f = lambda v, d=1: "—" if v is None or v != v else f"{v:.{d}f}"  # noqa: E731
     lines = [f"| variant | runs | escaped (vs {baseline}: Fisher p) | road followers (p) | solve all three scenes [95 %] | "
-             f"runs' best Test I: median, max, % | vs {baseline}: U/n1n2, p |", "|---|---:|---|---|---|---|---|"]
+             f"runs' best Test I: median, max, % | vs {baseline}: U/n1n2, p | flat generations (median) |",
+             "|---|---:|---|---|---|---|---|---:|"]
     for r in rows:
         vs = r["variant"] == baseline
         esc_p = "" if vs else f" (p = {f(r['escaped_p'], 2)})"
@@ -87,7 +105,7 @@ def markdown(rows: list[dict], baseline: str) -> str:
         t1_vs = "baseline" if vs else f"{f(r.get('test1_u'), 2)}, p = {f(r.get('test1_p'), 3)}"
         lines.append(f"| {r['variant']} | {r['runs']} | {r['escaped']} of {r['runs']}{esc_p} | {r['followers']} of {r['runs']}{fol_p} | "
                      f"{r['solved']} of {r['tested']} [{f(r['solved_lo'], 0)}–{f(r['solved_hi'], 0)} %] | "
-                     f"{f(r['test1_median'])}, {f(r['test1_max'])} | {t1_vs} |")
+                     f"{f(r['test1_median'])}, {f(r['test1_max'])} | {t1_vs} | {f(r['flat_generations_median'], 0)} |")
     return "\n".join(lines) + "\n"
 
 

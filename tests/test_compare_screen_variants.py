@@ -51,3 +51,12 @@ def test_a_variant_in_two_files_or_a_missing_baseline_is_refused(tmp_path):
         script.main([str(a), str(b), "--out", str(tmp_path / "out")])
     with pytest.raises(SystemExit, match="no runs of the baseline variant 'grey'"):
         script.main([str(a), "--baseline", "grey", "--out", str(tmp_path / "out")])
+
+
+def test_flat_generations_count_the_generations_whose_population_scores_alike(tmp_path):
+    script = load_script()
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / "generations.csv").write_text("generation,std_fitness\n0,31.5\n1,0.49\n2,0.0\n3,0.5\n")
+    assert script.flat_generations({"run_dir": str(run)}) == 2
+    assert script.flat_generations({"run_dir": ""}) is None and script.flat_generations({}) is None
