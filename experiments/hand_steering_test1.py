@@ -51,6 +51,13 @@ def roadness_weights(scene: int) -> np.ndarray:
     return np.array([{"H": 1.0, "L": -1.0, "N": 0.0}[c] for c in TABLE1[scene]])
 
 
+def wheels_for(turn: float, slow: float) -> list[float]:
+    """(M_L, M_R) for a turn command (clipped to [-1, 1]; > 0 turns left), forward 1 - slow x |turn|."""
+    turn = float(np.clip(turn, -1.0, 1.0))
+    forward = 1.0 - slow * abs(turn)
+    return [forward - turn, forward + turn]
+
+
 @dataclass(frozen=True)
 class Rule:
     k_near: float
@@ -64,9 +71,7 @@ class Rule:
         road = (obs @ weights).reshape(5, 5)
         road = road - road.min(axis=1, keepdims=True)
         centroid = (road * COLUMN_OFFSETS).sum(axis=1) / np.maximum(road.sum(axis=1), 1e-9)
-        turn = float(np.clip(-(self.k_near * centroid[3:5].mean() + self.k_far * centroid[0:2].mean()), -1.0, 1.0))
-        forward = 1.0 - self.slow * abs(turn)
-        return [forward - turn, forward + turn]
+        return wheels_for(-(self.k_near * centroid[3:5].mean() + self.k_far * centroid[0:2].mean()), self.slow)
 
 
 @dataclass(frozen=True)
@@ -79,9 +84,7 @@ class DifferenceRule:
 
     def wheels(self, obs: np.ndarray, weights: np.ndarray) -> list[float]:
         road = (obs @ weights).reshape(5, 5)
-        turn = float(np.clip(self.gain * (road[1:4, 0:2].mean() - road[1:4, 3:5].mean()), -1.0, 1.0))
-        forward = 1.0 - self.slow * abs(turn)
-        return [forward - turn, forward + turn]
+        return wheels_for(self.gain * (road[1:4, 0:2].mean() - road[1:4, 3:5].mean()), self.slow)
 
 
 def run_suite(rule: Rule, mix: str = "scene-aware", suite_seed: int = DEFAULT_SUITE_SEED) -> list[dict]:

@@ -248,8 +248,9 @@ def test_finished_run_without_its_checkpoints_is_archived_and_extended_by_re_evo
     assert not (tampered / "checkpoint.npz").exists()
 
     # extended: evolved again from generation 0, checked against the records, then continued
-    state = evolve(None, run, resume=True, generations=6)
-    assert state.next_generation == 6
+    told = []
+    state = evolve(None, run, resume=True, generations=6, on_re_evolve=told.append)
+    assert state.next_generation == 6 and told == [3]
     evolve(config_from_dict({**SMALL, "generations": 6}), tmp_path / "straight")
     assert_same_run(run, tmp_path / "straight")
     assert (run / "generations.csv").read_bytes().startswith(files["generations.csv"])  # the records' own seconds kept

@@ -149,18 +149,18 @@ def _flatten(d, prefix=""):
     return out
 
 
-def spec_changes(saved: dict, now: dict) -> list[str]:
-    """What differs between two resolved specs, one line per dotted key."""
+def spec_changes(saved: dict, now: dict) -> list[tuple[str, str]]:
+    """What differs between two resolved specs: (dotted key, a line saying how) per key."""
     a, b = _flatten(saved), _flatten(now)
-    lines = []
+    changes = []
     for key in sorted(set(a) | set(b)):
         if key not in b:
-            lines.append(f"{key}: {a[key]!r} is gone")
+            changes.append((key, f"{key}: {a[key]!r} is gone"))
         elif key not in a:
-            lines.append(f"{key}: new, {b[key]!r}")
+            changes.append((key, f"{key}: new, {b[key]!r}"))
         elif a[key] != b[key]:
-            lines.append(f"{key}: was {a[key]!r}, now {b[key]!r}")
-    return lines
+            changes.append((key, f"{key}: was {a[key]!r}, now {b[key]!r}"))
+    return changes
 
 
 def _resolved_toml(spec: CampaignSpec) -> str:
@@ -177,12 +177,23 @@ def extension_changes(saved: dict, now: dict) -> tuple[list[str], list[str]]:
     removed), post-steps changed. Anything else would make the saved runs another campaign's."""
     a, b = _flatten(saved), _flatten(now)
     extensions, others = [], []
-    for line, key in ((line, line.split(":", 1)[0]) for line in spec_changes(saved, now)):
-        grows = (key.startswith("variants.") and key.endswith(".generations") and key in a and key in b
+    for key, line in spec_changes(saved, now):
+        both = key in a and key in b
+        grows = (both and key.startswith("variants.") and key.endswith(".generations")
                  and isinstance(a[key], int) and isinstance(b[key], int) and b[key] > a[key])
-        more_seeds = key == "seeds" and key in a and key in b and set(a[key]) <= set(b[key])
+        more_seeds = both and key == "seeds" and set(a[key]) <= set(b[key])
         (extensions if grows or more_seeds or key.startswith("post.") else others).append(line)
     return extensions, others
+
+
+def saved_and_current_spec(spec: CampaignSpec, out: Path) -> tuple[dict, dict]:
+    """The spec saved in campaign directory ``out`` and ``spec`` resolved, both through TOML
+    (so that the comparison sees the types the file can hold), without the version stamp."""
+    saved = _read_toml(out / SPEC_FILE, "the saved campaign spec")
+    now = tomllib.loads(_resolved_toml(spec))
+    for d in (saved, now):
+        d.pop("roadevo_version", None)
+    return saved, now
 
 
 def claim_directory(spec: CampaignSpec, out: Path) -> list[str]:
@@ -191,12 +202,7 @@ def claim_directory(spec: CampaignSpec, out: Path) -> list[str]:
     saved one (:func:`extension_changes`) replaces it: returns those changes (else [])."""
     path = out / SPEC_FILE
     if path.exists():
-        saved = _read_toml(path, "the saved campaign spec")
-        saved.pop("roadevo_version", None)
-        # through TOML both ways, so that the comparison sees the types the file can hold
-        now = tomllib.loads(_resolved_toml(spec))
-        now.pop("roadevo_version", None)
-        extensions, others = extension_changes(saved, now)
+        extensions, others = extension_changes(*saved_and_current_spec(spec, out))
         if others:
             changes = others + extensions
             raise CampaignError(f"{path}: {spec.source} no longer describes the campaign in {out} "
@@ -303,10 +309,7 @@ def aggregate_so_far(spec: CampaignSpec, out: str | Path) -> tuple[Path, ...]:
     path = out / SPEC_FILE
     if not path.exists():
         raise CampaignError(f"{out}: holds no {SPEC_FILE}: not a campaign directory")
-    saved = _read_toml(path, "the saved campaign spec")
-    now = tomllib.loads(_resolved_toml(spec))
-    changes = spec_changes({k: v for k, v in saved.items() if k != "roadevo_version"},
-                           {k: v for k, v in now.items() if k != "roadevo_version"})
+    changes = [line for _, line in spec_changes(*saved_and_current_spec(spec, out))]
     if changes:
         raise CampaignError(f"{path}: {spec.source} is not the spec of the campaign in {out}:\n  " + "\n  ".join(changes))
     plan, finished, _ = campaign_plan(spec, out)

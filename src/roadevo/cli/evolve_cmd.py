@@ -110,14 +110,12 @@ def _evolve_one(cfg: ExperimentConfig | None, out: Path, resume: bool, quiet: bo
         bar.set_postfix(best=f"{rec['best_fitness']:.1f}", mean=f"{rec['mean_fitness']:.1f}", refresh=False)
         bar.update(1)
 
-    if resume and generations is not None and not quiet:
-        from roadevo.evolution.rundir import GENERATIONS_FILE, has_checkpoint, read_generations
-
-        if not has_checkpoint(out) and (out / GENERATIONS_FILE).exists():
-            done = len(read_generations(out))
-            print(f"{out}: no checkpoint: evolving the run again from generation 0, each of its {done} recorded "
+    def re_evolving(recorded: int) -> None:
+        if not quiet:
+            print(f"{out}: no checkpoint: evolving the run again from generation 0, each of its {recorded} recorded "
                   f"generations checked against its record, then on to {generations}", file=sys.stderr)
-    state = evolve(cfg, out, resume=resume, generations=generations, on_generation=progress)
+
+    state = evolve(cfg, out, resume=resume, generations=generations, on_generation=progress, on_re_evolve=re_evolving)
     if bar is not None:
         bar.close()
     if not quiet:

@@ -149,15 +149,19 @@ def prepare_run_dir(out: Path, cfg: ExperimentConfig | None, resume: bool,
 
 
 def evolve(cfg: ExperimentConfig | None, out: str | Path, resume: bool = False, generations: int | None = None,
-           on_generation: Callable[[dict, int], None] | None = None) -> RunState:
+           on_generation: Callable[[dict, int], None] | None = None,
+           on_re_evolve: Callable[[int], None] | None = None) -> RunState:
     """Run the evolution of ``cfg`` in directory ``out``, or continue the one there (``resume``;
-    ``cfg`` may then be None). ``on_generation(record, total)`` is called after each generation.
-    The optimiser is ``cfg.optimizer.name`` (:mod:`roadevo.optim`)."""
+    ``cfg`` may then be None). ``on_generation(record, total)`` is called after each generation;
+    ``on_re_evolve(recorded)``, before an archived run is evolved again to be extended, with the
+    number of its recorded generations. The optimiser is ``cfg.optimizer.name`` (:mod:`roadevo.optim`)."""
     out = Path(out)
     if cfg is not None:
         get_optimizer(cfg.optimizer.name)  # a missing optional library fails before the run directory exists
     cfg, state, recorded = prepare_run_dir(out, cfg, resume, generations)
     replayed = len(recorded.records) if recorded else 0
+    if replayed and on_re_evolve:
+        on_re_evolve(replayed)
     opt = get_optimizer(cfg.optimizer.name)
     params = opt.params_of(cfg)
     if cfg.run.threads:
@@ -207,10 +211,11 @@ def evolve(cfg: ExperimentConfig | None, out: str | Path, resume: bool = False, 
 
 
 def check_reproduced(out: Path, generation: int, record: dict, best_genome: np.ndarray, recorded: Recorded) -> None:
-    """Raise RunDirError unless re-evolved ``generation`` equals the archived record, bit for bit."""
+    """Raise RunDirError unless re-evolved ``generation`` equals the archived record, bit for bit
+    (``record`` has every column but the wall-clock seconds, which are never reproduced)."""
     expected = recorded.records[generation]
     for column, value in record.items():
-        if column != "seconds" and not (value == expected[column] or (value != value and expected[column] != expected[column])):
+        if not (value == expected[column] or (value != value and expected[column] != expected[column])):
             raise RunDirError(f"{out / GENERATIONS_FILE}: re-evolving the archived run to extend it, generation {generation} "
                               f"gave {column} = {value!r}, but the record says {expected[column]!r}: this code does not "
                               f"reproduce the run (restore its checkpoint to extend it); the run directory is unchanged")
