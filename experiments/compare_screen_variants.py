@@ -4,7 +4,8 @@ Reads the campaigns' runs.csv (the final one, or the one of ``roadevo campaign .
 and, per variant, sets its runs against the baseline's: escapes and road followers (counts,
 Fisher's exact test), each run's best Test I success (median, Mann–Whitney U / n1 n2 and its
 exact p), the runs that solve all three scenes, and the median number of flat generations
-(fitness standard deviation < 0.5: the whole population scores alike). Every variant is compared with the same
+(fitness standard deviation < 0.5: the whole population scores alike; variants.csv also has
+their range, the first flat generation and the highest best fitness). Every variant is compared with the same
 baseline, so the p-values are many comparisons: read them as a ranking for what to promote to
 full runs, not as results. Writes OUT/variants.md, OUT/variants.csv and OUT/variants.png (each
 run's best Test I, a dot per run).
@@ -53,12 +54,18 @@ FLAT_STD = 0.5
 alike, as a population of identical saturated blind drivers does, and ranks carry no information."""
 
 
-def flat_generations(row: dict) -> int | None:
-    """Generations of the run with a flat population (None without a readable run directory)."""
+def flat_generation_numbers(row: dict) -> list[int] | None:
+    """The run's generations with a flat population (None without a readable run directory)."""
     run_dir = Path(row.get("run_dir") or "")
     if not row.get("run_dir") or not (run_dir / GENERATIONS_FILE).exists():
         return None
-    return sum(r["std_fitness"] < FLAT_STD for r in read_generations(run_dir))
+    return [r["generation"] for r in read_generations(run_dir) if r["std_fitness"] < FLAT_STD]
+
+
+def flat_generations(row: dict) -> int | None:
+    """How many of the run's generations have a flat population (None without a run directory)."""
+    numbers = flat_generation_numbers(row)
+    return None if numbers is None else len(numbers)
 
 
 def count(rows: list[dict], column: str) -> int:
@@ -76,10 +83,18 @@ def compare(variants: dict[str, list[dict]], baseline: str) -> list[dict]:
         t1 = [x for x in map(test1_pct, rows) if x is not None]
         esc, fol = count(rows, "escaped"), count(rows, "follower")
         solved = count(rows, "solves_all_scenes")
-        flat = [x for x in map(flat_generations, rows) if x is not None]
+        flat_numbers = [x for x in map(flat_generation_numbers, rows) if x is not None]
+        flat = [len(x) for x in flat_numbers]
+        first_flat = [x[0] for x in flat_numbers if x]
         row = {"variant": name, "runs": n, "escaped": esc, "followers": fol, "tested": len(t1), "solved": solved,
                "test1_median": statistics.median(t1) if t1 else float("nan"), "test1_max": max(t1) if t1 else float("nan"),
                "flat_generations_median": statistics.median(flat) if flat else float("nan"),
+               "runs_with_flat_generations": sum(x > 0 for x in flat),
+               "flat_generations_min": min(flat) if flat else float("nan"),
+               "flat_generations_max": max(flat) if flat else float("nan"),
+               "first_flat_generation_min": min(first_flat) if first_flat else float("nan"),
+               "first_flat_generation_max": max(first_flat) if first_flat else float("nan"),
+               "best_fitness_max": max(float(r["best_fitness"]) for r in rows) if all("best_fitness" in r for r in rows) else float("nan"),
                "seeds": " ".join(r["seed"] for r in rows)}
         lo, hi = wilson_interval(solved, len(t1))
         row.update({"solved_lo": 100 * lo, "solved_hi": 100 * hi})
