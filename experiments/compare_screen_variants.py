@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from roadevo.evaluation.outcomes import fisher_exact_test, rank_sum_test, wilson_interval
+from roadevo.evaluation.outcomes import FLAT_STD, fisher_exact_test, rank_sum_test, wilson_interval
 from roadevo.evolution.rundir import GENERATIONS_FILE, read_generations
 
 
@@ -47,11 +47,6 @@ def read_runs(paths: list[Path]) -> dict[str, list[dict]]:
 
 def test1_pct(row: dict) -> float | None:
     return float(row["test1_success_pct"]) if row["test1_success_pct"] != "" else None
-
-
-FLAT_STD = 0.5
-"""A generation whose fitness standard deviation is below this is flat: every individual scores
-alike, as a population of identical saturated blind drivers does, and ranks carry no information."""
 
 
 def flat_generation_numbers(row: dict) -> list[int] | None:

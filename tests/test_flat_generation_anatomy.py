@@ -1,0 +1,102 @@
+"""experiments/flat_generation_anatomy.py on a tiny run whose records are then hand-set."""
+
+import csv
+import importlib.util
+import sys
+from pathlib import Path
+
+import numpy as np
+
+import roadevo
+from roadevo.controller import ctrnn
+from roadevo.evolution.rundir import BEST_GENOMES_FILE, GENERATIONS_FILE
+
+from helpers import straight_driver_genome
+
+ROOT = Path(__file__).resolve().parents[1]
+SCRIPT = ROOT / "experiments" / "flat_generation_anatomy.py"
+
+
+def load_script():
+    spec = importlib.util.spec_from_file_location("flat_generation_anatomy", SCRIPT)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_sampled_generations_keep_both_ends():
+    script = load_script()
+    assert script.sampled_generations([3, 4, 5], 10) == [3, 4, 5]
+    assert script.sampled_generations(list(range(100, 201)), 3) == [100, 150, 200]
+
+
+def test_trial_anatomy_of_a_hand_made_trace():
+    script = load_script()
+    trace = np.zeros((4, len(roadevo.TRACE_COLUMNS)))
+    col = {name: i for i, name in enumerate(roadevo.TRACE_COLUMNS)}
+    trace[:, col["s_left"]] = [300.0, 300.0, 300.0, 120.0]
+    trace[:, col["s_right"]] = 300.0
+    trace[:, col["heading"]] = np.radians([0.0, 0.0, 0.0, 10.0])
+    trace[:, col["alpha"]] = [0.2, 0.2, 0.4, 0.4]
+    out = script.trial_anatomy(trace, top_speed=300.0)
+    assert out["steps"] == 4 and out["full_speed_share"] == 0.75
+    assert np.isclose(out["heading_range_deg"], 10.0) and np.isclose(out["mix_std_max"], 0.1)
+
+
+def tiny_run(tmp_path: Path) -> tuple[Path, roadevo.ExperimentConfig]:
+    cfg = roadevo.resolve_config(ROOT / "experiments" / "readings" / "lab.toml", generations=3,
+                                 ga={"population": 6, "elites": 1, "parents": 3},
+                                 environments={"roads_per_generation": 1, "scenes": [1, 3], "tiles": 8},
+                                 trial={"max_steps": 30})
+    run = tmp_path / "run"
+    roadevo.evolve(cfg, run)
+    return run, cfg
+
+
+def set_records(run: Path, std_by_generation: dict[int, float], genomes: np.ndarray) -> None:
+    """Hand-set the standard deviation of some generations and every generation's best genome."""
+    with open(run / GENERATIONS_FILE, newline="") as f:
+        rows = list(csv.DictReader(f))
+    for row in rows:
+        row["std_fitness"] = str(std_by_generation.get(int(row["generation"]), 50.0))
+    with open(run / GENERATIONS_FILE, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    np.save(run / BEST_GENOMES_FILE, genomes)
+
+
+def test_a_saturated_straight_driver_is_seen_at_full_speed_and_a_still_one_is_not(tmp_path):
+    script = load_script()
+    run, cfg = tiny_run(tmp_path)
+    saturated = straight_driver_genome()
+    saturated[ctrnn.BIAS_HIDDEN] = 1.0
+    saturated[ctrnn.GAIN] = 1.0  # the lab's gain 13: the motor neurons saturate to the last bit
+    still = np.full(ctrnn.N_GENES, 0.5)  # every weight and bias 0: both motors at rest
+    set_records(run, {1: 0.0, 2: 0.1}, np.stack([still, saturated, still]))
+
+    summary, trials = script.examine_run(run, per_run=10, last=False)
+    assert summary["flat_generations"] == 2 and summary["first_flat"] == 1
+    assert [t["generation"] for t in trials] == [1, 1, 2, 2]  # two environments per generation
+    by_generation = {g: [t for t in trials if t["generation"] == g] for g in (1, 2)}
+    assert all(t["full_speed_share"] == 1.0 and t["heading_range_deg"] == 0.0 for t in by_generation[1])
+    assert all(t["full_speed_share"] == 0.0 for t in by_generation[2])
+    assert summary["trials_all_at_full_speed"] == 2
+    # the replays are the generation's own trials: the same fitness as evaluating on its environments
+    envs = roadevo.draw_environments(cfg, 1)
+    expected = roadevo.evaluate(saturated[None], envs, config=cfg).fitness[0]
+    assert np.allclose([t["fitness"] for t in by_generation[1]], expected)
+
+    last, rows = script.examine_run(run, per_run=10, last=True)
+    assert last["examined_generations"] == 1 and {t["generation"] for t in rows} == {2}
+
+
+def test_main_writes_the_tables(tmp_path, capsys):
+    script = load_script()
+    run, _ = tiny_run(tmp_path)
+    set_records(run, {}, roadevo.load_best_genomes(run))
+    assert script.main([str(run), "--out", str(tmp_path / "out")]) == 0
+    rows = list(csv.DictReader(open(tmp_path / "out" / "runs.csv")))
+    assert rows[0]["flat_generations"] == "0" and rows[0]["trials"] == "0"
+    assert "| run |" in capsys.readouterr().out
