@@ -1,8 +1,8 @@
 import numpy as np
 import pytest
 
-from roadevo.campaigns.multirun import Backend, evolve_many, local_layout
-from roadevo.config import config_from_dict, load_config
+from roadevo.campaigns.multirun import Backend, PlannedRun, Progress, evolve_many, execute_run, local_layout
+from roadevo.config import config_from_dict, config_to_dict, load_config
 from roadevo.errors import RunDirError
 from roadevo.evolution.run import evolve
 from roadevo.evolution.rundir import read_generations
@@ -69,3 +69,23 @@ def test_multirun_imports_nothing_that_loads_numba():
     code = "import sys, roadevo.campaigns.multirun; print('numba' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.split() == ["False"]
+
+
+def test_a_run_in_its_post_steps_is_shown_as_such(tmp_path):
+    """The bar tells a finished evolution still in its post-steps from one still evolving."""
+    events = []
+    run = PlannedRun(0, "seed-4", 4, tmp_path / "seed-4", config_to_dict(config_from_dict(TINY)), post={"test1_top": 1})
+    execute_run(run, None, lambda *event: events.append(event))
+    kinds = [e[0] for e in events]
+    assert kinds == ["start", "gen", "gen", "post", "done"]
+    assert (tmp_path / "seed-4" / "test1" / "table2.md").exists()
+
+    progress = Progress([run, run], totals=[2, 2], done=[0, 0], quiet=False, desc="runs")
+    shown = []
+    for event in events:
+        progress.event(*event)
+        shown.append(progress.bar.postfix)
+    progress.close()
+    assert "0 done, 1 running, 1 left" in shown[kinds.index("gen")]
+    assert "0 done, 0 running, 1 left, 1 in post-steps" in shown[kinds.index("post")]
+    assert "1 done, 0 running, 1 left" in shown[-1] and "post-steps" not in shown[-1]

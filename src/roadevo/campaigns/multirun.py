@@ -100,7 +100,8 @@ class PlannedRun:
 def execute_run(run: PlannedRun, generations: int | None, report: Callable) -> RunSummary:
     """Evolve one planned run to its end (new, or resumed when its directory holds one), then its
     post-steps. ``report(kind, index, *values)``: 'start'; 'gen' with generations done, total and
-    best fitness; 'done'. Safe to repeat after a kill at any point."""
+    best fitness; 'post' when the evolution is over and the post-steps begin; 'done'. Safe to
+    repeat after a kill at any point."""
     from roadevo.config import config_from_dict
     from roadevo.evolution.run import evolve
     from roadevo.evolution.rundir import CONFIG_FILE, GENERATIONS_FILE, read_generations
@@ -118,6 +119,7 @@ def execute_run(run: PlannedRun, generations: int | None, report: Callable) -> R
     if run.post is not None:
         from roadevo.campaigns.post_steps import PostSteps, run_post_steps
 
+        report("post", run.index)
         run_post_steps(run.out, PostSteps(**run.post))
     report("done", run.index)
     return _summary(run.seed, run.out, state.records)
@@ -172,8 +174,13 @@ def _saved_generations(out: Path) -> int:
         return 0  # the run's own resume names the problem
 
 
+STATE_OF_EVENT = {"start": "running", "post": "post-steps", "done": "done"}
+"""What a run's report of each kind makes it, on the progress bar."""
+
+
 class Progress:
-    """One bar for a set of runs: generations done over all runs, and runs done / running / left."""
+    """One bar for a set of runs: generations done over all runs, and runs done / running / in
+    post-steps / left."""
 
     def __init__(self, plan: list[PlannedRun], totals: list[int], done: list[int], quiet: bool, desc: str):
         from tqdm import tqdm
@@ -185,8 +192,8 @@ class Progress:
         self.refresh()
 
     def event(self, kind: str, index: int, *values) -> None:
-        if kind in ("start", "done"):
-            self.state[index] = "running" if kind == "start" else "done"
+        if kind in STATE_OF_EVENT:
+            self.state[index] = STATE_OF_EVENT[kind]
         elif kind == "gen":
             generations_done, total, best = values
             self.done[index], self.totals[index] = generations_done, total
@@ -202,8 +209,10 @@ class Progress:
     def refresh(self) -> None:
         if self.bar is None:
             return
-        counts = {k: self.state.count(k) for k in ("done", "running", "left", "failed")}
+        counts = {k: self.state.count(k) for k in ("done", "running", "post-steps", "left", "failed")}
         post = f"runs {counts['done']} done, {counts['running']} running, {counts['left']} left"
+        if counts["post-steps"]:
+            post += f", {counts['post-steps']} in post-steps"
         if counts["failed"]:
             post += f", {counts['failed']} failed"
         if self.best > float("-inf"):
