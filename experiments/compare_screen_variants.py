@@ -25,8 +25,9 @@ from pathlib import Path
 
 import numpy as np
 
-from roadevo.evaluation.outcomes import FLAT_STD, fisher_exact_test, rank_sum_test, wilson_interval
+from roadevo.evaluation.outcomes import fisher_exact_test, rank_sum_test, wilson_interval
 from roadevo.evolution.rundir import GENERATIONS_FILE, read_generations
+from roadevo.optim.restarts import FLAT_STD
 
 
 def read_runs(paths: list[Path]) -> dict[str, list[dict]]:

@@ -1,7 +1,7 @@
 """What the agents of flat generations do: replays each flat generation's fittest genome.
 
 A generation is flat when its fitness standard deviation is below
-``roadevo.evaluation.outcomes.FLAT_STD``: all of its genomes score alike, so selection ranks
+``roadevo.optim.restarts.FLAT_STD``: all of its genomes score alike, so selection ranks
 noise. For up to ``--per-run`` flat generations of each run (evenly spaced over them), this
 replays the generation's fittest genome (``best_genomes.npy``) on that generation's own
 environments and reports, per trial, how much of it both wheels spent at the robot's top
@@ -26,8 +26,8 @@ from pathlib import Path
 import numpy as np
 
 import roadevo
-from roadevo.evaluation.outcomes import FLAT_STD
 from roadevo.evolution.rundir import CONFIG_FILE
+from roadevo.optim.restarts import FLAT_STD
 
 FULL_SPEED_TOLERANCE = 1e-6
 """Relative distance from the top wheel speed within which a wheel counts as at full speed

@@ -137,6 +137,8 @@ RANGES: dict[str, tuple[float, float]] = {
     "optimizer.snes.sigma": (1e-6, 10.0),
     "optimizer.snes.mean_learning_rate": (0.0, 100.0),
     "optimizer.snes.sigma_learning_rate": (0.0, 100.0),
+    "optimizer.restart.after_flat_generations": (0, 10**7),
+    "optimizer.restart.flat_std": (0.0, 1e9),
 }
 CHOICES: dict[str, tuple] = {
     "trial.perception": tuple(PERCEPTION_MODES),

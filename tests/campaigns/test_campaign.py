@@ -5,6 +5,7 @@ import csv
 import math
 import shutil
 import subprocess
+import tomllib
 from pathlib import Path
 
 import pytest
@@ -76,6 +77,21 @@ def test_rerun_skips_finished_runs_and_a_changed_spec_is_refused(local_campaign,
     err = capsys.readouterr().err
     assert "changed.toml no longer describes the campaign" in err and "(2 changes)" in err
     assert "seeds: was [4, 5], now [4, 5, 6]" in err and "variants.grey.trial.max_steps: was 30, now 31" in err
+
+
+def test_a_saved_spec_from_before_a_config_field_existed_still_describes_its_campaign(tmp_path, capsys):
+    """A field added to the config since (at its default, which keeps the old meaning) is no change."""
+    spec = {**SPEC, "base": {**BASE, "generations": 2}, "variants": {"dynamic": {}}, "campaign": {"seeds": [4]}}
+    spec_file, out = write_spec(tmp_path / "spec.toml", spec), tmp_path / "out"
+    assert main(["campaign", str(spec_file), "--out", str(out), "--quiet"]) == 0
+    saved = tomllib.loads((out / "campaign.toml").read_text())
+    del saved["variants"]["dynamic"]["optimizer"]["restart"]  # as a spec saved before restarts existed
+    (out / "campaign.toml").write_text(tomli_w.dumps(saved))
+    assert main(["campaign", str(spec_file), "--out", str(out)]) == 0
+    assert "1 of 1 runs finished already" in capsys.readouterr().out
+    changed = {**spec, "base": {**BASE, "generations": 2, "optimizer": {"restart": {"after_flat_generations": 5}}}}
+    assert main(["campaign", str(write_spec(tmp_path / "changed.toml", changed)), "--out", str(out), "--quiet"]) == 2
+    assert "variants.dynamic.optimizer.restart.after_flat_generations: was 0, now 5" in capsys.readouterr().err
 
 
 def test_a_spec_that_extends_the_campaign_continues_its_runs(tmp_path, capsys):

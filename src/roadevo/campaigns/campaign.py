@@ -189,10 +189,19 @@ def extension_changes(saved: dict, now: dict) -> tuple[list[str], list[str]]:
 def saved_and_current_spec(spec: CampaignSpec, out: Path) -> tuple[dict, dict]:
     """The spec saved in campaign directory ``out`` and ``spec`` resolved, both through TOML
     (so that the comparison sees the types the file can hold), without the version stamp."""
+    import tomli_w
+
     saved = _read_toml(out / SPEC_FILE, "the saved campaign spec")
     now = tomllib.loads(_resolved_toml(spec))
     for d in (saved, now):
         d.pop("roadevo_version", None)
+    # every variant as today's config reads it: a field added to roadevo since the spec was
+    # saved takes its default, which keeps the saved runs' meaning, and is no change
+    for d, source in ((saved, out / SPEC_FILE), (now, spec.source)):
+        variants = d.get("variants")
+        if isinstance(variants, dict):
+            d["variants"] = tomllib.loads(tomli_w.dumps({name: config_to_dict(config_from_dict(
+                variant, f"{source} [variants.{name}]")) for name, variant in variants.items()}))
     return saved, now
 
 

@@ -33,10 +33,6 @@ agent solves each (issue 10's rule, the paper's "successful runs")."""
 PAPER_SOLVED_RUNS = (2, 10)
 """The paper's successful runs: 2 of its 10 evolutionary runs navigate all three road scenes
 (ECAL 2013, "Results"); every comparison of a success count with the paper's uses this."""
-FLAT_STD = 0.5
-"""A generation whose fitness standard deviation is below this is flat: every individual scores
-alike, as a population of identical saturated blind drivers does, and ranks carry no
-information (experiments/flat_generation_anatomy.py shows what such agents do)."""
 TEST1_SCENE_COUNT = 3
 """The colour scenes of Test I; an agent tested on fewer has not shown that it solves them all."""
 

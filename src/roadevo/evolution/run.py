@@ -27,13 +27,15 @@ from roadevo.evolution.rundir import (BEST_GENOMES_FILE, CHECKPOINT_FILE, CONFIG
                                       archived_state, atomic_write_bytes, has_checkpoint, load_checkpoint, read_generations, require_run_dir, save_checkpoint)
 from roadevo.optim import Optimizer, get_optimizer
 from roadevo.optim.ga_operators import rank
+from roadevo.optim.restarts import restart_due
 from roadevo.scene.road import random_road
 from roadevo.scene.scenes import colour_scene
 from roadevo.scene.world_map import MapBuffer
 from roadevo.trial.engine import Environment, TrialEngine, TrialSettings
 
-STREAM_INITIAL, STREAM_ENVIRONMENTS, STREAM_BREEDING, STREAM_ASK = 0, 1, 2, 3
-"""Generator streams: the optimiser's ``init``, the environments, its ``tell``, its ``ask``."""
+STREAM_INITIAL, STREAM_ENVIRONMENTS, STREAM_BREEDING, STREAM_ASK, STREAM_RESTART = 0, 1, 2, 3, 4
+"""Generator streams: the optimiser's ``init``, the environments, its ``tell``, its ``ask``, and
+its ``init`` again when it restarts (:mod:`roadevo.optim.restarts`)."""
 
 
 def rng_for(cfg: ExperimentConfig, stream: int, generation: int) -> np.random.Generator:
@@ -192,7 +194,10 @@ def evolve(cfg: ExperimentConfig | None, out: str | Path, resume: bool = False, 
         if g < replayed:
             check_reproduced(out, g, rec, state.population[best], recorded)
         state.best_genomes.append(state.population[best].copy())
-        state.population, state.optimizer_state = _tell_ask(opt, params, cfg, g, state, fitness)
+        if restart_due([r["std_fitness"] for r in state.records] + [rec["std_fitness"]], cfg.optimizer.restart):
+            state.population, state.optimizer_state = _restart(opt, params, cfg, g)
+        else:
+            state.population, state.optimizer_state = _tell_ask(opt, params, cfg, g, state, fitness)
         state.next_generation = g + 1
         # a re-evolved generation keeps its record's seconds: the file then keeps the original run's times
         rec["seconds"] = recorded.records[g]["seconds"] if g < replayed else time.perf_counter() - t0
@@ -222,6 +227,13 @@ def check_reproduced(out: Path, generation: int, record: dict, best_genome: np.n
     if not np.array_equal(best_genome, recorded.best_genomes[generation]):
         raise RunDirError(f"{out / BEST_GENOMES_FILE}: re-evolving the archived run to extend it, generation {generation}'s "
                           f"best genome differs from the recorded one: this code does not reproduce the run")
+
+
+def _restart(opt: Optimizer, params, cfg: ExperimentConfig, g: int):
+    """Start the optimiser afresh after generation ``g`` (its population went flat) and ask it
+    for generation g + 1's genomes; generation ``g``'s fitness is not told."""
+    started = opt.init(rng=rng_for(cfg, STREAM_RESTART, g + 1), params=params, n_genes=N_GENES)
+    return opt.ask(rng=rng_for(cfg, STREAM_ASK, g + 1), state=started, params=params)
 
 
 def _tell_ask(opt: Optimizer, params, cfg: ExperimentConfig, g: int, state: RunState, fitness: np.ndarray):

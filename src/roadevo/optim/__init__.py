@@ -34,6 +34,7 @@ from dataclasses import dataclass, field
 from roadevo.errors import ConfigError, OptionalDependencyError
 from roadevo.optim.cma_es import CMAESParams
 from roadevo.optim.interface import Optimizer, State
+from roadevo.optim.restarts import RestartParams
 from roadevo.optim.snes import SNESParams
 
 OPTIMIZER_MODULES: dict[str, str] = {
@@ -55,6 +56,9 @@ class OptimizerConfig:
     evolution strategy, NumPy only ([optimizer.snes])."""
     cma_es: CMAESParams = field(default_factory=CMAESParams)
     snes: SNESParams = field(default_factory=SNESParams)
+    restart: RestartParams = field(default_factory=RestartParams)
+    """When the optimiser, whichever it is, starts again after its population went flat
+    (:mod:`roadevo.optim.restarts`)."""
 
 
 def get_optimizer(name: str) -> Optimizer:
@@ -72,4 +76,4 @@ def get_optimizer(name: str) -> Optimizer:
     return opt
 
 
-__all__ = ["OPTIMIZER_NAMES", "Optimizer", "OptimizerConfig", "State", "get_optimizer"]
+__all__ = ["OPTIMIZER_NAMES", "Optimizer", "OptimizerConfig", "RestartParams", "State", "get_optimizer"]
