@@ -5,7 +5,8 @@ A generation is flat when its fitness standard deviation is below
 noise. For up to ``--per-run`` flat generations of each run (evenly spaced over them), this
 replays the generation's fittest genome (``best_genomes.npy``) on that generation's own
 environments and reports, per trial, how much of it both wheels spent at the robot's top
-speed, how far the heading turned and how much the colour mix moved. A run with no flat
+speed, their mean speed as a share of it, how far the heading turned and how much the colour
+mix moved. A run with no flat
 generation is listed with zeros. ``--last`` examines each run's last generation instead,
 flat or not (e.g. to compare with the GA's varied blind populations).
 
@@ -46,7 +47,8 @@ def trial_anatomy(trace: np.ndarray, top_speed: float) -> dict:
     at_top = np.isclose(columns["s_left"], top_speed, rtol=FULL_SPEED_TOLERANCE) & np.isclose(
         columns["s_right"], top_speed, rtol=FULL_SPEED_TOLERANCE)
     mix = np.stack([columns["alpha"], columns["beta"], columns["gamma"]], axis=1)
-    return {"steps": len(trace), "full_speed_share": float(at_top.mean()),
+    speed = (columns["s_left"] + columns["s_right"]) / (2.0 * top_speed)
+    return {"steps": len(trace), "full_speed_share": float(at_top.mean()), "mean_speed_of_top": float(speed.mean()),
             "heading_range_deg": float(np.degrees(np.ptp(columns["heading"]))),
             "mix_std_max": float(mix.std(axis=0).max()),
             "alpha": float(mix[:, 0].mean()), "beta": float(mix[:, 1].mean()), "gamma": float(mix[:, 2].mean())}
@@ -65,7 +67,7 @@ def examine_run(run: Path, per_run: int, last: bool) -> tuple[dict, list[dict]]:
     for g in chosen:
         for k, env in enumerate(roadevo.draw_environments(cfg, g)):
             summary, trace = roadevo.replay_trial(best[g], env, config=cfg)
-            trials.append({"run": str(run), "generation": g, "environment": k, "scene": env.scene,
+            trials.append({"run": str(run), "generation": g, "environment": k, "scene": env.scene.name,
                            "std_fitness": records[g]["std_fitness"], "fitness": summary["fitness"],
                            **trial_anatomy(trace, top_speed)})
     full = [t["full_speed_share"] for t in trials]
@@ -73,6 +75,7 @@ def examine_run(run: Path, per_run: int, last: bool) -> tuple[dict, list[dict]]:
                "first_flat": flat[0] if flat else "", "examined_generations": len(chosen), "trials": len(trials),
                "trials_all_at_full_speed": sum(x == 1.0 for x in full),
                "full_speed_share_median": statistics.median(full) if full else "",
+               "mean_speed_of_top_median": statistics.median(t["mean_speed_of_top"] for t in trials) if trials else "",
                "heading_range_deg_max": max((t["heading_range_deg"] for t in trials), default=""),
                "mix_std_max": max((t["mix_std_max"] for t in trials), default="")}
     return summary, trials
@@ -92,12 +95,12 @@ def markdown(runs: list[dict], last: bool) -> str:
     f = lambda v, d=2: "—" if v == "" else (f"{v:.{d}f}" if isinstance(v, float) else str(v))  # noqa: E731
     what = "last generation" if last else "flat generations examined"
     lines = [f"| run | generations | flat generations (first) | {what} | trials | trials with both wheels at top speed "
-             "every step | full-speed share (median) | heading range, max ° | colour-mix std, max |",
-             "|---|---:|---|---:|---:|---:|---:|---:|---:|"]
+             "every step | full-speed share (median) | mean speed / top speed (median) | heading range, max ° | colour-mix std, max |",
+             "|---|---:|---|---:|---:|---:|---:|---:|---:|---:|"]
     for r in runs:
         first = f" ({r['first_flat']})" if r["first_flat"] != "" else ""
         lines.append(f"| {r['run']} | {r['generations']} | {r['flat_generations']}{first} | {r['examined_generations']} | "
-                     f"{r['trials']} | {r['trials_all_at_full_speed']} | {f(r['full_speed_share_median'])} | "
+                     f"{r['trials']} | {r['trials_all_at_full_speed']} | {f(r['full_speed_share_median'])} | {f(r['mean_speed_of_top_median'], 3)} | "
                      f"{f(r['heading_range_deg_max'], 1)} | {f(r['mix_std_max'], 3)} |")
     return "\n".join(lines) + "\n"
 

@@ -41,6 +41,7 @@ def test_trial_anatomy_of_a_hand_made_trace():
     trace[:, col["alpha"]] = [0.2, 0.2, 0.4, 0.4]
     out = script.trial_anatomy(trace, top_speed=300.0)
     assert out["steps"] == 4 and out["full_speed_share"] == 0.75
+    assert np.isclose(out["mean_speed_of_top"], (1 + 1 + 1 + 0.7) / 4)
     assert np.isclose(out["heading_range_deg"], 10.0) and np.isclose(out["mix_std_max"], 0.1)
 
 
@@ -79,6 +80,7 @@ def test_a_saturated_straight_driver_is_seen_at_full_speed_and_a_still_one_is_no
     summary, trials = script.examine_run(run, per_run=10, last=False)
     assert summary["flat_generations"] == 2 and summary["first_flat"] == 1
     assert [t["generation"] for t in trials] == [1, 1, 2, 2]  # two environments per generation
+    assert [t["scene"] for t in trials[:2]] == ["scene1", "scene3"]
     by_generation = {g: [t for t in trials if t["generation"] == g] for g in (1, 2)}
     assert all(t["full_speed_share"] == 1.0 and t["heading_range_deg"] == 0.0 for t in by_generation[1])
     assert all(t["full_speed_share"] == 0.0 for t in by_generation[2])
