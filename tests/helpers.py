@@ -1,6 +1,7 @@
 """Hand-made genomes and run-directory checks shared by the tests."""
 
 import csv
+import importlib.util
 import os
 import signal
 import subprocess
@@ -11,6 +12,19 @@ from pathlib import Path
 import numpy as np
 
 from roadevo.controller import ctrnn
+
+
+EXPERIMENTS = Path(__file__).resolve().parents[1] / "experiments"
+
+
+def load_experiment(name: str):
+    """The script ``experiments/NAME.py`` as a module, registered under its name (a dataclass
+    defined in it looks its module up there)."""
+    spec = importlib.util.spec_from_file_location(name, EXPERIMENTS / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    spec.loader.exec_module(module)
+    return module
 
 
 def straight_driver_genome(speed_sign: float = 1.0) -> np.ndarray:

@@ -1,25 +1,16 @@
 """experiments/compare_optimizers.py on a tiny budget: every optimiser's runs, Test I, the report."""
 
-import importlib.util
 import json
-from pathlib import Path
 
 import pytest
 import tomli_w
 
-SCRIPT = Path(__file__).resolve().parents[1] / "experiments" / "compare_optimizers.py"
-
-
-def load_script():
-    spec = importlib.util.spec_from_file_location("compare_optimizers", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+from helpers import load_experiment
 
 
 def test_tiny_comparison_writes_the_report_and_resumes(tmp_path, capsys):
     pytest.importorskip("cmaes")
-    script = load_script()
+    script = load_experiment("compare_optimizers")
     cfg = tmp_path / "tiny.toml"
     cfg.write_text(tomli_w.dumps({
         "ga": {"population": 6, "elites": 1, "parents": 3},
@@ -49,7 +40,7 @@ def test_tiny_comparison_writes_the_report_and_resumes(tmp_path, capsys):
 def test_budget_gives_each_optimizer_its_generations():
     import roadevo
 
-    script = load_script()
+    script = load_experiment("compare_optimizers")
     base = roadevo.resolve_config()
     for name in ("ga", "cma-es", "snes"):
         cfg, evaluations = script.budgeted_config(base, name, 2000 * 60 * 6)

@@ -1,22 +1,13 @@
 """experiments/compare_screen_variants.py on hand-made runs.csv files."""
 
 import csv
-import importlib.util
-import sys
 from pathlib import Path
 
 import pytest
 
-SCRIPT = Path(__file__).resolve().parents[1] / "experiments" / "compare_screen_variants.py"
+from helpers import load_experiment
+
 COLUMNS = ("variant", "seed", "escaped", "follower", "test1_success_pct", "solves_all_scenes")
-
-
-def load_script():
-    spec = importlib.util.spec_from_file_location("compare_screen_variants", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module
-    spec.loader.exec_module(module)
-    return module
 
 
 def write_runs(path: Path, rows: list[tuple]) -> Path:
@@ -28,7 +19,7 @@ def write_runs(path: Path, rows: list[tuple]) -> Path:
 
 
 def test_variants_against_the_baseline(tmp_path, capsys):
-    script = load_script()
+    script = load_experiment("compare_screen_variants")
     a = write_runs(tmp_path / "a.csv", [("lab", 1, 0, 0, 1.0, 0), ("lab", 2, 1, 0, 2.0, 0), ("lab", 3, 1, 1, 3.0, 0)])
     b = write_runs(tmp_path / "b.csv", [("wide", 1, 1, 1, 10.0, 0), ("wide", 2, 1, 1, 60.0, 1), ("wide", 3, 1, 1, 20.0, 0)])
     assert script.main([str(a), str(b), "--out", str(tmp_path / "out")]) == 0
@@ -44,7 +35,7 @@ def test_variants_against_the_baseline(tmp_path, capsys):
 
 
 def test_a_variant_in_two_files_or_a_missing_baseline_is_refused(tmp_path):
-    script = load_script()
+    script = load_experiment("compare_screen_variants")
     a = write_runs(tmp_path / "a.csv", [("lab", 1, 0, 0, 1.0, 0)])
     b = write_runs(tmp_path / "b.csv", [("lab", 2, 0, 0, 1.0, 0)])
     with pytest.raises(SystemExit, match="variant 'lab' is also in"):
@@ -54,7 +45,7 @@ def test_a_variant_in_two_files_or_a_missing_baseline_is_refused(tmp_path):
 
 
 def test_flat_generations_count_the_generations_whose_population_scores_alike(tmp_path):
-    script = load_script()
+    script = load_experiment("compare_screen_variants")
     run = tmp_path / "run"
     run.mkdir()
     (run / "generations.csv").write_text("generation,std_fitness\n0,31.5\n1,0.49\n2,0.0\n3,0.5\n")

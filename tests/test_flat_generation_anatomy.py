@@ -1,8 +1,6 @@
 """experiments/flat_generation_anatomy.py on a tiny run whose records are then hand-set."""
 
 import csv
-import importlib.util
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -11,28 +9,19 @@ import roadevo
 from roadevo.controller import ctrnn
 from roadevo.evolution.rundir import BEST_GENOMES_FILE, GENERATIONS_FILE
 
-from helpers import straight_driver_genome
+from helpers import load_experiment, straight_driver_genome
 
 ROOT = Path(__file__).resolve().parents[1]
-SCRIPT = ROOT / "experiments" / "flat_generation_anatomy.py"
-
-
-def load_script():
-    spec = importlib.util.spec_from_file_location("flat_generation_anatomy", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module
-    spec.loader.exec_module(module)
-    return module
 
 
 def test_sampled_generations_keep_both_ends():
-    script = load_script()
+    script = load_experiment("flat_generation_anatomy")
     assert script.sampled_generations([3, 4, 5], 10) == [3, 4, 5]
     assert script.sampled_generations(list(range(100, 201)), 3) == [100, 150, 200]
 
 
 def test_trial_anatomy_of_a_hand_made_trace():
-    script = load_script()
+    script = load_experiment("flat_generation_anatomy")
     trace = np.zeros((4, len(roadevo.TRACE_COLUMNS)))
     col = {name: i for i, name in enumerate(roadevo.TRACE_COLUMNS)}
     trace[:, col["s_left"]] = [300.0, 300.0, 300.0, 120.0]
@@ -69,7 +58,7 @@ def set_records(run: Path, std_by_generation: dict[int, float], genomes: np.ndar
 
 
 def test_a_saturated_straight_driver_is_seen_at_full_speed_and_a_still_one_is_not(tmp_path):
-    script = load_script()
+    script = load_experiment("flat_generation_anatomy")
     run, cfg = tiny_run(tmp_path)
     saturated = straight_driver_genome()
     saturated[ctrnn.BIAS_HIDDEN] = 1.0
@@ -95,7 +84,7 @@ def test_a_saturated_straight_driver_is_seen_at_full_speed_and_a_still_one_is_no
 
 
 def test_main_writes_the_tables(tmp_path, capsys):
-    script = load_script()
+    script = load_experiment("flat_generation_anatomy")
     run, _ = tiny_run(tmp_path)
     set_records(run, {}, roadevo.load_best_genomes(run))
     assert script.main([str(run), "--out", str(tmp_path / "out")]) == 0

@@ -1,34 +1,22 @@
 """experiments/hand_steering_test1.py: the hand-written ceiling of Test I drives through the real sensor."""
 
-import importlib.util
-import sys
-from pathlib import Path
-
 import numpy as np
 import pytest
 
+from helpers import load_experiment
+
 pytest.importorskip("gymnasium")
-
-SCRIPT = Path(__file__).resolve().parents[1] / "experiments" / "hand_steering_test1.py"
-
-
-def load_script():
-    spec = importlib.util.spec_from_file_location("hand_steering_test1", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module  # its dataclass looks its module up by name
-    spec.loader.exec_module(module)
-    return module
 
 
 def test_roadness_weights_follow_table_1():
-    script = load_script()
+    script = load_experiment("hand_steering_test1")
     np.testing.assert_array_equal(script.roadness_weights(1), [0.0, -1.0, 1.0])
     np.testing.assert_array_equal(script.roadness_weights(2), [1.0, 0.0, -1.0])
     np.testing.assert_array_equal(script.roadness_weights(3), [-1.0, 1.0, 0.0])
 
 
 def test_rule_turns_towards_the_road():
-    script = load_script()
+    script = load_experiment("hand_steering_test1")
     rule = script.Rule(k_near=1.5, k_far=0.0, slow=0.8)
     weights = np.array([0.0, 1.0, 0.0])
     obs = np.zeros((25, 3))
@@ -38,7 +26,7 @@ def test_rule_turns_towards_the_road():
 
 
 def test_the_scene_aware_rule_drives_the_30_degree_bends_and_a_fixed_mix_does_not():
-    script = load_script()
+    script = load_experiment("hand_steering_test1")
     suite = script.test1_suite()
     trials = [t for t in suite if t.road_kind == "bend" and t.bound_or_angle == 30.0 and t.heading_deg == 0.0]
     assert len(trials) == 6  # two bends (left, right) in three scenes
