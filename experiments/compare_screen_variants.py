@@ -8,7 +8,9 @@ exact p), the runs that solve all three scenes, and the median number of flat ge
 their range, the first flat generation and the highest best fitness). Every variant is compared with the same
 baseline, so the p-values are many comparisons: read them as a ranking for what to promote to
 full runs, not as results. Writes OUT/variants.md, OUT/variants.csv and OUT/variants.png (each
-run's best Test I, a dot per run).
+run's best Test I, a dot per run), and OUT/road_types.md / .csv: per variant, the mean over its
+runs of the best Test I agent's success on each road type and start heading (the rows of
+Figure 4, from each run's ``test1/figure4.csv``).
 
     roadevo campaign experiments/reliable-screen.campaign.toml --out docs/results/reliable-screen --so-far
     roadevo campaign experiments/test-like-screen.campaign.toml --out docs/results/test-like-screen --so-far
@@ -25,6 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
+from roadevo.analysis.postevaluation_files import FIGURE4_CSV
 from roadevo.evaluation.outcomes import fisher_exact_test, rank_sum_test, wilson_interval
 from roadevo.evolution.rundir import GENERATIONS_FILE, read_generations
 from roadevo.optim.restarts import FLAT_STD
@@ -144,6 +147,40 @@ def figure(variants: dict[str, list[dict]], baseline: str, path: Path) -> None:
     plt.close(fig)
 
 
+def road_type_success(variants: dict[str, list[dict]]) -> list[dict]:
+    """Per variant and Figure 4 category (road type, start heading): the mean over its runs of
+    the best Test I agent's success %, and how many runs it is over (runs without Test I, or
+    without a readable run directory, are left out)."""
+    out = []
+    for name, rows in variants.items():
+        by_category: dict[tuple[str, str], list[float]] = {}
+        for row in rows:
+            path = Path(row.get("run_dir") or "") / "test1" / FIGURE4_CSV
+            if not row.get("test1_agent") or not path.exists():
+                continue
+            with open(path, newline="") as f:
+                for r in csv.DictReader(f):
+                    if r["agent"] == row["test1_agent"] and r["factor"] != "scene":
+                        by_category.setdefault((r["factor"], r["category"]), []).append(float(r["success_pct"]))
+        for (factor, category), pcts in by_category.items():
+            out.append({"variant": name, "factor": factor, "category": category, "runs": len(pcts),
+                        "mean_success_pct": statistics.mean(pcts)})
+    return out
+
+
+def road_type_markdown(rows: list[dict]) -> str:
+    categories = list(dict.fromkeys((r["factor"], r["category"]) for r in rows))
+    variants = list(dict.fromkeys(r["variant"] for r in rows))
+    cell = {(r["variant"], r["factor"], r["category"]): r for r in rows}
+    lines = ["| variant | runs | " + " | ".join(c for _, c in categories) + " |",
+             "|---|---:|" + "---:|" * len(categories)]
+    for v in variants:
+        runs = max(cell[k]["runs"] for k in cell if k[0] == v)
+        values = [cell.get((v, f, c)) for f, c in categories]
+        lines.append(f"| {v} | {runs} | " + " | ".join("—" if x is None else f"{x['mean_success_pct']:.1f}" for x in values) + " |")
+    return "\n".join(lines) + "\n"
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("runs_csv", type=Path, nargs="+", help="runs.csv of a campaign (or of its so-far/)")
@@ -163,6 +200,13 @@ def main(argv=None) -> int:
         w.writerows(rows)
     (a.out / "variants.md").write_text(markdown(rows, a.baseline))
     figure(variants, a.baseline, a.out / "variants.png")
+    by_road = road_type_success(variants)
+    if by_road:
+        with open(a.out / "road_types.csv", "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=list(by_road[0]))
+            w.writeheader()
+            w.writerows(by_road)
+        (a.out / "road_types.md").write_text(road_type_markdown(by_road))
     print((a.out / "variants.md").read_text(), end="")
     return 0
 

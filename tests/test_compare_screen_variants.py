@@ -51,3 +51,25 @@ def test_flat_generations_count_the_generations_whose_population_scores_alike(tm
     (run / "generations.csv").write_text("generation,std_fitness\n0,31.5\n1,0.49\n2,0.0\n3,0.5\n")
     assert script.flat_generations({"run_dir": str(run)}) == 2
     assert script.flat_generations({"run_dir": ""}) is None and script.flat_generations({}) is None
+
+
+def test_road_types_average_each_runs_best_agent(tmp_path):
+    script = load_experiment("compare_screen_variants")
+
+    def run(name: str, best: str, bend40: float, straight: float) -> dict:
+        d = tmp_path / name / "test1"
+        d.mkdir(parents=True)
+        (d / "figure4.csv").write_text(
+            "agent,factor,category,trials,successes,success_pct\n"
+            f"{best},scene,scene 1,75,0,0\n{best},road,bend 40°,6,0,{bend40}\n{best},road,straight,15,0,{straight}\n"
+            "other,road,bend 40°,6,6,100\n")  # another agent of the run's Table 2: not the run's best
+        return {"run_dir": str(tmp_path / name), "test1_agent": best}
+
+    variants = {"lab": [run("a", "1-5", 0.0, 20.0), run("b", "2-9", 10.0, 40.0), {"run_dir": "", "test1_agent": ""}],
+                "sharp": [run("c", "3-1", 50.0, 60.0)]}
+    rows = script.road_type_success(variants)
+    got = {(r["variant"], r["category"]): (r["runs"], r["mean_success_pct"]) for r in rows}
+    assert got == {("lab", "bend 40°"): (2, 5.0), ("lab", "straight"): (2, 30.0),
+                   ("sharp", "bend 40°"): (1, 50.0), ("sharp", "straight"): (1, 60.0)}
+    table = script.road_type_markdown(rows)
+    assert "| variant | runs | bend 40° | straight |" in table and "| lab | 2 | 5.0 | 30.0 |" in table
