@@ -15,6 +15,9 @@ comparison.json) with, per optimiser:
 - solved: runs whose best Test I agent succeeds in ≥ 50 % of the trials of each of the three
   colour scenes;
 - best Test I: the best agent's success % (the best run's, and the median over runs);
+- flat generations: generations whose fitness standard deviation is below
+  ``roadevo.optim.restarts.FLAT_STD`` (every genome scores alike: docs/results.md, "Flat
+  generations"), the median over runs;
 - wall time: a run's summed generation seconds (evaluation + ask/tell; each run on one core).
 
 The "best Test I agent" of a run is the first of its agents in Table 2 order (highest Test I
@@ -34,6 +37,7 @@ from pathlib import Path
 import numpy as np
 
 from roadevo.evaluation.outcomes import solves_all_scenes
+from roadevo.optim.restarts import FLAT_STD
 
 
 def budgeted_config(base, name: str, evaluations: int):
@@ -92,25 +96,28 @@ def summarise(name: str, runs: list[dict], evaluations: int) -> dict:
         "escaped": sum(r["escaped"] for r in runs), "followers": sum(r["follower"] for r in runs),
         "solved_all_three_scenes": sum(r["solved"] for r in runs),
         "best_test1_pct_max": max(best), "best_test1_pct_median": statistics.median(best),
+        "flat_generations_median": statistics.median(r["flat_generations"] for r in runs),
         "wall_hours_per_run_median": statistics.median(r["wall_seconds"] for r in runs) / 3600,
     }
 
 
 def markdown(summaries: list[dict], runs: dict[str, list[dict]]) -> str:
     lines = ["| optimiser | runs | trial evaluations / run | escaped the blind driver | road followers | solved all three scenes | "
-             "best Test I % (best run; median) | wall time / run (median, h) |", "|---|---:|---:|---:|---:|---:|---:|---:|"]
+             "best Test I % (best run; median) | flat generations (median) | wall time / run (median, h) |",
+             "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for s in summaries:
         lines.append(f"| {s['optimizer']} | {s['runs']} | {s['trial_evaluations_per_run']} | {s['escaped']} | {s['followers']} | "
                      f"{s['solved_all_three_scenes']} | {s['best_test1_pct_max']:.2f}; {s['best_test1_pct_median']:.2f} | "
+                     f"{s['flat_generations_median']:g} | "
                      f"{s['wall_hours_per_run_median']:.3f} |")
     lines += ["", "| optimiser | seed | generations | best fitness | escaped (generation) | best Test I agent | Test I % | "
-              "scene 1 / 2 / 3 % | solved |", "|---|---:|---:|---:|---|---|---:|---|---|"]
+              "scene 1 / 2 / 3 % | solved | flat generations |", "|---|---:|---:|---:|---|---|---:|---|---|---:|"]
     for name, rs in runs.items():
         for r in rs:
             scenes = " / ".join(f"{p:.1f}" for p in r["scene_pct"].values())
             escaped = f"yes ({r['escape_generation']})" if r["escaped"] else "no"
             lines.append(f"| {name} | {r['seed']} | {r['generations']} | {r['best_fitness']:.1f} | {escaped} | {r['best_agent']} | "
-                         f"{r['best_test1_pct']:.2f} | {scenes} | {'yes' if r['solved'] else 'no'} |")
+                         f"{r['best_test1_pct']:.2f} | {scenes} | {'yes' if r['solved'] else 'no'} | {r['flat_generations']} |")
     return "\n".join(lines) + "\n"
 
 
@@ -154,6 +161,7 @@ def main(argv=None) -> int:
             runs[name].append({"seed": cfg.seed + i, "generations": len(rows), "best_fitness": best["best_fitness"],
                                "escaped": outcome.escaped, "escape_generation": outcome.escape_generation,
                                "follower": outcome.follower, "wall_seconds": sum(r["seconds"] for r in rows),
+                               "flat_generations": sum(r["std_fitness"] < FLAT_STD for r in rows),
                                **test1_of_run(run, args.top, trials)})
         summaries.append(summarise(name, runs[name], evaluations))
     report = markdown(summaries, runs)

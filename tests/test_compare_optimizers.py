@@ -5,6 +5,8 @@ import json
 import pytest
 import tomli_w
 
+import roadevo
+
 from helpers import load_experiment
 
 
@@ -27,6 +29,9 @@ def test_tiny_comparison_writes_the_report_and_resumes(tmp_path, capsys):
     # the same budget: GA and CMA-ES 6 genomes x 2 trials x 2 generations, SNES 4 x 2 x 3
     assert {s["trial_evaluations_per_run"] for s in by_name.values()} == {24}
     assert [r["generations"] for r in report["runs"]["snes"]] == [3, 3]
+    for r in report["runs"]["snes"]:  # flat generations: counted from the run's own records
+        stds = [row["std_fitness"] for row in roadevo.read_generations(tmp_path / "cmp" / "snes" / f"seed-{r['seed']}")]
+        assert r["flat_generations"] == sum(x < 0.5 for x in stds)
     for s in by_name.values():
         assert s["runs"] == 2 and s["escaped"] == s["followers"] == s["solved_all_three_scenes"] == 0  # 20-step trials: far below the blind driver
     for r in report["runs"]["ga"]:
