@@ -194,7 +194,8 @@ def evolve(cfg: ExperimentConfig | None, out: str | Path, resume: bool = False, 
         if g < replayed:
             check_reproduced(out, g, rec, state.population[best], recorded)
         state.best_genomes.append(state.population[best].copy())
-        if restart_due([r["std_fitness"] for r in state.records] + [rec["std_fitness"]], cfg.optimizer.restart):
+        restarts = cfg.optimizer.restart
+        if restarts.after_flat_generations and restart_due([r["std_fitness"] for r in state.records] + [rec["std_fitness"]], restarts):
             state.population, state.optimizer_state = _restart(opt, params, cfg, g)
         else:
             state.population, state.optimizer_state = _tell_ask(opt, params, cfg, g, state, fitness)
