@@ -13,7 +13,10 @@ flat or not (e.g. to compare with the GA's varied blind populations).
     python experiments/flat_generation_anatomy.py docs/results/reliable-screen/{cma-es,snes}/seed-* \\
         docs/results/reliable-screen/diverse-roads/seed-205 --out docs/results/flat-generations
 
-Writes OUT/trials.csv (one row per replayed trial) and OUT/runs.md / OUT/runs.csv (per run).
+Writes OUT/trials.csv (one row per replayed trial) and OUT/runs.md / OUT/runs.csv (per run,
+with whether the run escaped the blind driver by ``roadevo.evaluation.outcomes``), and ends
+runs.md with the escapes of the runs with at least ``--trapped`` flat generations against
+the others' (Fisher's exact test).
 """
 
 from __future__ import annotations
@@ -27,6 +30,7 @@ from pathlib import Path
 import numpy as np
 
 import roadevo
+from roadevo.evaluation.outcomes import fisher_exact_test, run_outcome
 from roadevo.evolution.rundir import CONFIG_FILE
 from roadevo.optim.restarts import FLAT_STD
 
@@ -71,7 +75,7 @@ def examine_run(run: Path, per_run: int, last: bool) -> tuple[dict, list[dict]]:
                            "std_fitness": records[g]["std_fitness"], "fitness": summary["fitness"],
                            **trial_anatomy(trace, top_speed)})
     full = [t["full_speed_share"] for t in trials]
-    summary = {"run": str(run), "generations": len(records), "flat_generations": len(flat),
+    summary = {"run": str(run), "generations": len(records), "escaped": int(run_outcome(records).escaped), "flat_generations": len(flat),
                "first_flat": flat[0] if flat else "", "examined_generations": len(chosen), "trials": len(trials),
                "trials_all_at_full_speed": sum(x == 1.0 for x in full),
                "full_speed_share_median": statistics.median(full) if full else "",
@@ -91,15 +95,25 @@ def write_csv(path: Path, rows: list[dict]) -> None:
         w.writerows(rows)
 
 
+def trapped_summary(runs: list[dict], trapped: int) -> str:
+    """Escapes of the runs with >= ``trapped`` flat generations against the others'."""
+    inside = [r for r in runs if r["flat_generations"] >= trapped]
+    outside = [r for r in runs if r["flat_generations"] < trapped]
+    k1, k2 = sum(r["escaped"] for r in inside), sum(r["escaped"] for r in outside)
+    p = fisher_exact_test(k1, len(inside), k2, len(outside)) if inside and outside else float("nan")
+    return (f"Runs with >= {trapped} flat generations: {len(inside)}, of which {k1} escaped the blind driver; "
+            f"the other {len(outside)}: {k2} escaped (Fisher's exact test p = {p:.4f}).\n")
+
+
 def markdown(runs: list[dict], last: bool) -> str:
     f = lambda v, d=2: "—" if v == "" else (f"{v:.{d}f}" if isinstance(v, float) else str(v))  # noqa: E731
     what = "last generation" if last else "flat generations examined"
-    lines = [f"| run | generations | flat generations (first) | {what} | trials | trials with both wheels at top speed "
+    lines = [f"| run | generations | escaped | flat generations (first) | {what} | trials | trials with both wheels at top speed "
              "every step | full-speed share (median) | mean speed / top speed (median) | heading range, max ° | colour-mix std, max |",
-             "|---|---:|---|---:|---:|---:|---:|---:|---:|---:|"]
+             "|---|---:|---|---|---:|---:|---:|---:|---:|---:|---:|"]
     for r in runs:
         first = f" ({r['first_flat']})" if r["first_flat"] != "" else ""
-        lines.append(f"| {r['run']} | {r['generations']} | {r['flat_generations']}{first} | {r['examined_generations']} | "
+        lines.append(f"| {r['run']} | {r['generations']} | {'yes' if r['escaped'] else 'no'} | {r['flat_generations']}{first} | {r['examined_generations']} | "
                      f"{r['trials']} | {r['trials_all_at_full_speed']} | {f(r['full_speed_share_median'])} | {f(r['mean_speed_of_top_median'], 3)} | "
                      f"{f(r['heading_range_deg_max'], 1)} | {f(r['mix_std_max'], 3)} |")
     return "\n".join(lines) + "\n"
@@ -111,6 +125,8 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path, required=True, help="directory for trials.csv, runs.csv and runs.md")
     ap.add_argument("--per-run", type=int, default=10, help="flat generations replayed per run (default 10)")
     ap.add_argument("--last", action="store_true", help="the last generation of each run instead of its flat ones")
+    ap.add_argument("--trapped", type=int, default=100, help="flat generations that make a run trapped, for the "
+                    "summary line (default 100)")
     args = ap.parse_args(argv)
     if args.per_run < 1:
         raise SystemExit("--per-run must be >= 1")
@@ -122,7 +138,7 @@ def main(argv=None) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     write_csv(args.out / "trials.csv", trials)
     write_csv(args.out / "runs.csv", runs)
-    report = markdown(runs, args.last)
+    report = markdown(runs, args.last) + "\n" + trapped_summary(runs, args.trapped)
     (args.out / "runs.md").write_text(report)
     print(report, end="")
     return 0

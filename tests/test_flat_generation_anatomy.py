@@ -91,3 +91,12 @@ def test_main_writes_the_tables(tmp_path, capsys):
     rows = list(csv.DictReader(open(tmp_path / "out" / "runs.csv")))
     assert rows[0]["flat_generations"] == "0" and rows[0]["trials"] == "0"
     assert "| run |" in capsys.readouterr().out
+
+
+def test_trapped_runs_against_the_others():
+    script = load_experiment("flat_generation_anatomy")
+    runs = [{"flat_generations": 150, "escaped": 0}, {"flat_generations": 400, "escaped": 0},
+            {"flat_generations": 0, "escaped": 1}, {"flat_generations": 3, "escaped": 1}, {"flat_generations": 99, "escaped": 0}]
+    line = script.trapped_summary(runs, trapped=100)
+    # 0 of 2 against 2 of 3: the exact two-sided p of that 2 x 2 table is 0.4
+    assert "flat generations: 2, of which 0 escaped" in line and "the other 3: 2 escaped" in line and "p = 0.4000" in line
