@@ -92,6 +92,12 @@ def test_a_saved_spec_from_before_a_config_field_existed_still_describes_its_cam
     changed = {**spec, "base": {**BASE, "generations": 2, "optimizer": {"restart": {"after_flat_generations": 5}}}}
     assert main(["campaign", str(write_spec(tmp_path / "changed.toml", changed)), "--out", str(out), "--quiet"]) == 2
     assert "variants.dynamic.optimizer.restart.after_flat_generations: was 0, now 5" in capsys.readouterr().err
+    # a saved spec that today's config cannot read is named, with the key at fault
+    saved["variants"]["dynamic"]["trial"]["bogus"] = 1
+    (out / "campaign.toml").write_text(tomli_w.dumps(saved))
+    assert main(["campaign", str(spec_file), "--out", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "campaign.toml [variants.dynamic]" in err and "unknown key 'trial.bogus'" in err
 
 
 def test_a_spec_that_extends_the_campaign_continues_its_runs(tmp_path, capsys):
