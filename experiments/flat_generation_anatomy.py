@@ -32,11 +32,23 @@ import numpy as np
 import roadevo
 from roadevo.evaluation.outcomes import fisher_exact_test, run_outcome
 from roadevo.evolution.rundir import CONFIG_FILE
-from roadevo.optim.restarts import FLAT_STD
+from roadevo.optim.restarts import FLAT_STD, restart_generations
 
 FULL_SPEED_TOLERANCE = 1e-6
 """Relative distance from the top wheel speed within which a wheel counts as at full speed
 (a saturated motor neuron gives the top speed to the last bit or within rounding)."""
+
+
+def flat_stretches(stds: list[float]) -> list[int]:
+    """The lengths of the runs of consecutive flat generations, in order."""
+    out, run = [], 0
+    for std in stds:
+        if std < FLAT_STD:
+            run += 1
+        elif run:
+            out.append(run)
+            run = 0
+    return out + [run] if run else out
 
 
 def sampled_generations(numbers: list[int], per_run: int) -> list[int]:
@@ -75,8 +87,12 @@ def examine_run(run: Path, per_run: int, last: bool) -> tuple[dict, list[dict]]:
                            "std_fitness": records[g]["std_fitness"], "fitness": summary["fitness"],
                            **trial_anatomy(trace, top_speed)})
     full = [t["full_speed_share"] for t in trials]
+    stds = [r["std_fitness"] for r in records]
+    stretches = flat_stretches(stds)
     summary = {"run": str(run), "generations": len(records), "escaped": int(run_outcome(records).escaped), "flat_generations": len(flat),
-               "first_flat": flat[0] if flat else "", "examined_generations": len(chosen), "trials": len(trials),
+               "first_flat": flat[0] if flat else "", "flat_stretches": len(stretches), "longest_flat_stretch": max(stretches, default=0),
+               "restarts": len(restart_generations(stds, cfg.optimizer.restart)),
+               "examined_generations": len(chosen), "trials": len(trials),
                "trials_all_at_full_speed": sum(x == 1.0 for x in full),
                "full_speed_share_median": statistics.median(full) if full else "",
                "mean_speed_of_top_median": statistics.median(t["mean_speed_of_top"] for t in trials) if trials else "",
@@ -108,12 +124,13 @@ def trapped_summary(runs: list[dict], trapped: int) -> str:
 def markdown(runs: list[dict], last: bool) -> str:
     f = lambda v, d=2: "—" if v == "" else (f"{v:.{d}f}" if isinstance(v, float) else str(v))  # noqa: E731
     what = "last generation" if last else "flat generations examined"
-    lines = [f"| run | generations | escaped | flat generations (first) | {what} | trials | trials with both wheels at top speed "
+    lines = [f"| run | generations | escaped | flat generations (first) | flat stretches, longest | restarts | {what} | trials | trials with both wheels at top speed "
              "every step | full-speed share (median) | mean speed / top speed (median) | heading range, max ° | colour-mix std, max |",
-             "|---|---:|---|---|---:|---:|---:|---:|---:|---:|---:|"]
+             "|---|---:|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for r in runs:
         first = f" ({r['first_flat']})" if r["first_flat"] != "" else ""
-        lines.append(f"| {r['run']} | {r['generations']} | {'yes' if r['escaped'] else 'no'} | {r['flat_generations']}{first} | {r['examined_generations']} | "
+        lines.append(f"| {r['run']} | {r['generations']} | {'yes' if r['escaped'] else 'no'} | {r['flat_generations']}{first} | "
+                     f"{r['flat_stretches']}, {r['longest_flat_stretch']} | {r['restarts']} | {r['examined_generations']} | "
                      f"{r['trials']} | {r['trials_all_at_full_speed']} | {f(r['full_speed_share_median'])} | {f(r['mean_speed_of_top_median'], 3)} | "
                      f"{f(r['heading_range_deg_max'], 1)} | {f(r['mix_std_max'], 3)} |")
     return "\n".join(lines) + "\n"

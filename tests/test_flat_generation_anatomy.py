@@ -20,6 +20,12 @@ def test_sampled_generations_keep_both_ends():
     assert script.sampled_generations(list(range(100, 201)), 3) == [100, 150, 200]
 
 
+def test_flat_stretches_are_runs_of_consecutive_flat_generations():
+    script = load_experiment("flat_generation_anatomy")
+    assert script.flat_stretches([0.1, 0.2, 3.0, 0.0, 5.0, 0.4, 0.4, 0.4]) == [2, 1, 3]
+    assert script.flat_stretches([1.0, 2.0]) == []
+
+
 def test_trial_anatomy_of_a_hand_made_trace():
     script = load_experiment("flat_generation_anatomy")
     trace = np.zeros((4, len(roadevo.TRACE_COLUMNS)))
@@ -68,6 +74,7 @@ def test_a_saturated_straight_driver_is_seen_at_full_speed_and_a_still_one_is_no
 
     summary, trials = script.examine_run(run, per_run=10, last=False)
     assert summary["flat_generations"] == 2 and summary["first_flat"] == 1
+    assert (summary["flat_stretches"], summary["longest_flat_stretch"], summary["restarts"]) == (1, 2, 0)
     assert [t["generation"] for t in trials] == [1, 1, 2, 2]  # two environments per generation
     assert [t["scene"] for t in trials[:2]] == ["scene1", "scene3"]
     by_generation = {g: [t for t in trials if t["generation"] == g] for g in (1, 2)}

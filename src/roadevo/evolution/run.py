@@ -68,10 +68,15 @@ def draw_environments(cfg: ExperimentConfig, generation: int) -> list[Environmen
 def initial_state(cfg: ExperimentConfig) -> RunState:
     """Generation 0 of a run: the optimiser started and asked for its first population."""
     opt = get_optimizer(cfg.optimizer.name)
-    params = opt.params_of(cfg)
-    state = opt.init(rng=rng_for(cfg, STREAM_INITIAL, 0), params=params, n_genes=N_GENES)
-    population, state = opt.ask(rng=rng_for(cfg, STREAM_ASK, 0), state=state, params=params)
+    population, state = _start(opt, opt.params_of(cfg), cfg, STREAM_INITIAL, 0)
     return RunState(0, population, optimizer_state=state)
+
+
+def _start(opt: Optimizer, params, cfg: ExperimentConfig, init_stream: int, generation: int):
+    """The optimiser started on ``init_stream`` and asked for ``generation``'s genomes: the run's
+    first start (STREAM_INITIAL, generation 0) or a restart (STREAM_RESTART)."""
+    started = opt.init(rng=rng_for(cfg, init_stream, generation), params=params, n_genes=N_GENES)
+    return opt.ask(rng=rng_for(cfg, STREAM_ASK, generation), state=started, params=params)
 
 
 def run_generation(cfg: ExperimentConfig, generation: int, population: np.ndarray, map_buffer: MapBuffer | None = None):
@@ -196,7 +201,8 @@ def evolve(cfg: ExperimentConfig | None, out: str | Path, resume: bool = False, 
         state.best_genomes.append(state.population[best].copy())
         restarts = cfg.optimizer.restart
         if restarts.after_flat_generations and restart_due([r["std_fitness"] for r in state.records] + [rec["std_fitness"]], restarts):
-            state.population, state.optimizer_state = _restart(opt, params, cfg, g)
+            # the population went flat: start afresh; generation g's fitness is not told
+            state.population, state.optimizer_state = _start(opt, params, cfg, STREAM_RESTART, g + 1)
         else:
             state.population, state.optimizer_state = _tell_ask(opt, params, cfg, g, state, fitness)
         state.next_generation = g + 1
@@ -228,13 +234,6 @@ def check_reproduced(out: Path, generation: int, record: dict, best_genome: np.n
     if not np.array_equal(best_genome, recorded.best_genomes[generation]):
         raise RunDirError(f"{out / BEST_GENOMES_FILE}: re-evolving the archived run to extend it, generation {generation}'s "
                           f"best genome differs from the recorded one: this code does not reproduce the run")
-
-
-def _restart(opt: Optimizer, params, cfg: ExperimentConfig, g: int):
-    """Start the optimiser afresh after generation ``g`` (its population went flat) and ask it
-    for generation g + 1's genomes; generation ``g``'s fitness is not told."""
-    started = opt.init(rng=rng_for(cfg, STREAM_RESTART, g + 1), params=params, n_genes=N_GENES)
-    return opt.ask(rng=rng_for(cfg, STREAM_ASK, g + 1), state=started, params=params)
 
 
 def _tell_ask(opt: Optimizer, params, cfg: ExperimentConfig, g: int, state: RunState, fitness: np.ndarray):
