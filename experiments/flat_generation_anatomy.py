@@ -118,7 +118,7 @@ def trapped_summary(runs: list[dict], trapped: int) -> str:
     k1, k2 = sum(r["escaped"] for r in inside), sum(r["escaped"] for r in outside)
     p = fisher_exact_test(k1, len(inside), k2, len(outside)) if inside and outside else float("nan")
     return (f"Runs with >= {trapped} flat generations: {len(inside)}, of which {k1} escaped the blind driver; "
-            f"the other {len(outside)}: {k2} escaped (Fisher's exact test p = {p:.4f}).\n")
+            f"the other {len(outside)}: {k2} escaped (Fisher's exact test p = {p:.2g}).\n")
 
 
 def markdown(runs: list[dict], last: bool) -> str:

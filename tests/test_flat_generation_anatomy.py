@@ -106,4 +106,4 @@ def test_trapped_runs_against_the_others():
             {"flat_generations": 0, "escaped": 1}, {"flat_generations": 3, "escaped": 1}, {"flat_generations": 99, "escaped": 0}]
     line = script.trapped_summary(runs, trapped=100)
     # 0 of 2 against 2 of 3: the exact two-sided p of that 2 x 2 table is 0.4
-    assert "flat generations: 2, of which 0 escaped" in line and "the other 3: 2 escaped" in line and "p = 0.4000" in line
+    assert "flat generations: 2, of which 0 escaped" in line and "the other 3: 2 escaped" in line and "p = 0.4)" in line
