@@ -26,14 +26,6 @@ LAB = Path(__file__).resolve().parent / "readings" / "lab.toml"
 SETTINGS = {"cma-es": "cma_es", "snes": "snes"}
 
 
-def step_size(name: str, state: dict) -> float:
-    if name == "snes":
-        return float(np.mean(state["sigma"]))
-    from roadevo.optim.cma_es import _thaw
-
-    return float(_thaw(state, np.random.default_rng(0))._sigma)
-
-
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--config", type=Path, default=LAB, help="base config (default: the lab reading)")
@@ -58,7 +50,7 @@ def main(argv=None) -> int:
         flat += f.std() < FLAT_STD
         if g % a.every == 0 or g == a.generations - 1:
             print(f"| {g} | {f.max():.1f} | {f.mean():.1f} | {f.std():.2f} | {'yes' if f.std() < FLAT_STD else ''} | "
-                  f"{step_size(a.optimizer, state):.4f} | {x.std(axis=0).mean():.4f} | {np.mean((x == 0) | (x == 1)):.3f} |", flush=True)
+                  f"{opt.step_size(state):.4f} | {x.std(axis=0).mean():.4f} | {np.mean((x == 0) | (x == 1)):.3f} |", flush=True)
     print(f"\n{flat} of {a.generations} generations flat")
     return 0
 

@@ -94,6 +94,19 @@ def test_state_saved_and_loaded_continues_to_the_bit(name):
     assert all(np.array_equal(x, y) for x, y in zip(straight, head + tail))
 
 
+@pytest.mark.parametrize("name", OPTIMIZER_NAMES)
+def test_step_size_starts_at_the_setting_and_shrinks_near_the_optimum(name):
+    opt = get_optimizer(name)
+    if name == "ga":
+        assert opt.step_size is None  # its mutation sigma is a setting, not state
+        return
+    params = opt.params_of(small_config(name))
+    state = opt.init(rng=np.random.default_rng([0, 0]), params=params, n_genes=GENES)
+    assert opt.step_size(state) == pytest.approx(params.sigma)
+    _, state = run_optimizer(name, 150, sphere)
+    assert opt.step_size(state) < 0.5 * params.sigma
+
+
 def test_non_finite_fitness_ranks_last():
     for name in AVAILABLE:
         def objective(x):

@@ -96,5 +96,10 @@ def tell(*, rng: np.random.Generator, state: dict, population: np.ndarray, fitne
     return _freeze(es)
 
 
+def step_size(state: dict) -> float:
+    """The overall step size σ (the covariance matrix scales it per direction)."""
+    return float(_thaw(state, np.random.default_rng(0))._sigma)  # thawing draws nothing
+
+
 OPTIMIZER = Optimizer("cma-es", init, ask, tell, params_of=lambda cfg: cfg.optimizer.cma_es,
-                      population_size=lambda p: p.population, requires=("cmaes", REQUIREMENT))
+                      population_size=lambda p: p.population, requires=("cmaes", REQUIREMENT), step_size=step_size)

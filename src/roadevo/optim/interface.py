@@ -25,3 +25,6 @@ class Optimizer:
     """Genomes per generation, from its settings."""
     requires: tuple[str, str] | None = None
     """(module, pip requirement) of an optional library it needs."""
+    step_size: Callable[[State], float] | None = None
+    """The mean step size (σ) its state holds now, for an optimiser that adapts one; None for
+    one whose step is a fixed setting (the GA's ``mutation_sigma``)."""

@@ -79,4 +79,10 @@ def tell(*, rng: np.random.Generator, state: dict, population: np.ndarray, fitne
     return {"mean": mean, "sigma": sigma}
 
 
-OPTIMIZER = Optimizer("snes", init, ask, tell, params_of=lambda cfg: cfg.optimizer.snes, population_size=lambda p: p.population)
+def step_size(state: dict) -> float:
+    """The genes' mean standard deviation σ."""
+    return float(np.mean(state["sigma"]))
+
+
+OPTIMIZER = Optimizer("snes", init, ask, tell, params_of=lambda cfg: cfg.optimizer.snes, population_size=lambda p: p.population,
+                      step_size=step_size)
