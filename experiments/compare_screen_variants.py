@@ -3,9 +3,11 @@
 Reads the campaigns' runs.csv (the final one, or the one of ``roadevo campaign ... --so-far``)
 and, per variant, sets its runs against the baseline's: escapes and road followers (counts,
 Fisher's exact test), each run's best Test I success (median, Mann–Whitney U / n1 n2 and its
-exact p), the runs that solve all three scenes, and the median number of flat generations
+exact p), the runs that solve all three scenes, the median number of flat generations
 (fitness standard deviation < 0.5: the whole population scores alike; variants.csv also has
-their range, the first flat generation and the highest best fitness). Every variant is compared with the same
+their range, the first flat generation and the highest best fitness), and the evolution's
+hours: a run's median, and all runs' hours over the runs that solve all three scenes (the
+cost of one solving run). Every variant is compared with the same
 baseline, so the p-values are many comparisons: read them as a ranking for what to promote to
 full runs, not as results. Writes OUT/variants.md, OUT/variants.csv and OUT/variants.png (each
 run's best Test I, a dot per run), and OUT/road_types.md / .csv: per variant, the mean over its
@@ -67,6 +69,16 @@ def flat_generations(row: dict) -> int | None:
     return None if numbers is None else len(numbers)
 
 
+def evolution_hours(row: dict) -> float | None:
+    """The run's evolution time: the sum of its generations' wall-clock seconds, in hours (None
+    without a readable run directory). Runs share the machine with others, so read it as the
+    cost of a run on one busy core, not as a speed."""
+    run_dir = Path(row.get("run_dir") or "")
+    if not row.get("run_dir") or not (run_dir / GENERATIONS_FILE).exists():
+        return None
+    return sum(r["seconds"] for r in read_generations(run_dir)) / 3600
+
+
 def count(rows: list[dict], column: str) -> int:
     return sum(int(r[column]) for r in rows if r[column] != "")
 
@@ -85,6 +97,7 @@ def compare(variants: dict[str, list[dict]], baseline: str) -> list[dict]:
         flat_numbers = [x for x in map(flat_generation_numbers, rows) if x is not None]
         flat = [len(x) for x in flat_numbers]
         first_flat = [x[0] for x in flat_numbers if x]
+        hours = [x for x in map(evolution_hours, rows) if x is not None]
         row = {"variant": name, "runs": n, "escaped": esc, "followers": fol, "tested": len(t1), "solved": solved,
                "test1_median": statistics.median(t1) if t1 else float("nan"), "test1_max": max(t1) if t1 else float("nan"),
                "flat_generations_median": statistics.median(flat) if flat else float("nan"),
@@ -94,6 +107,9 @@ def compare(variants: dict[str, list[dict]], baseline: str) -> list[dict]:
                "first_flat_generation_min": min(first_flat) if first_flat else float("nan"),
                "first_flat_generation_max": max(first_flat) if first_flat else float("nan"),
                "best_fitness_max": max(float(r["best_fitness"]) for r in rows) if all("best_fitness" in r for r in rows) else float("nan"),
+               "evolution_hours_median": statistics.median(hours) if hours else float("nan"),
+               # every run's hours, failures included, over the runs that solve all three scenes
+               "evolution_hours_per_solving_run": sum(hours) / solved if hours and solved and len(hours) == n else float("nan"),
                "seeds": " ".join(r["seed"] for r in rows)}
         lo, hi = wilson_interval(solved, len(t1))
         row.update({"solved_lo": 100 * lo, "solved_hi": 100 * hi})
@@ -110,8 +126,9 @@ def compare(variants: dict[str, list[dict]], baseline: str) -> list[dict]:
 def markdown(rows: list[dict], baseline: str) -> str:
     f = lambda v, d=1: "—" if v is None or v != v else f"{v:.{d}f}"  # noqa: E731
     lines = [f"| variant | runs | escaped (vs {baseline}: Fisher p) | road followers (p) | solve all three scenes [95 %] | "
-             f"runs' best Test I: median, max, % | vs {baseline}: U/n1n2, p | flat generations (median) |",
-             "|---|---:|---|---|---|---|---|---:|"]
+             f"runs' best Test I: median, max, % | vs {baseline}: U/n1n2, p | flat generations (median) | "
+             f"evolution hours: a run (median), per solving run |",
+             "|---|---:|---|---|---|---|---|---:|---|"]
     for r in rows:
         vs = r["variant"] == baseline
         esc_p = "" if vs else f" (p = {f(r['escaped_p'], 2)})"
@@ -119,7 +136,8 @@ def markdown(rows: list[dict], baseline: str) -> str:
         t1_vs = "baseline" if vs else f"{f(r.get('test1_u'), 2)}, p = {f(r.get('test1_p'), 3)}"
         lines.append(f"| {r['variant']} | {r['runs']} | {r['escaped']} of {r['runs']}{esc_p} | {r['followers']} of {r['runs']}{fol_p} | "
                      f"{r['solved']} of {r['tested']} [{f(r['solved_lo'], 0)}–{f(r['solved_hi'], 0)} %] | "
-                     f"{f(r['test1_median'])}, {f(r['test1_max'])} | {t1_vs} | {f(r['flat_generations_median'], 0)} |")
+                     f"{f(r['test1_median'])}, {f(r['test1_max'])} | {t1_vs} | {f(r['flat_generations_median'], 0)} | "
+                     f"{f(r['evolution_hours_median'], 2)}, {f(r['evolution_hours_per_solving_run'], 2)} |")
     return "\n".join(lines) + "\n"
 
 

@@ -73,3 +73,24 @@ def test_road_types_average_each_runs_best_agent(tmp_path):
                    ("sharp", "bend 40°"): (1, 50.0), ("sharp", "straight"): (1, 60.0)}
     table = script.road_type_markdown(rows)
     assert "| variant | runs | bend 40° | straight |" in table and "| lab | 2 | 5.0 | 30.0 |" in table
+
+
+def test_evolution_hours_a_run_and_per_solving_run(tmp_path):
+    script = load_experiment("compare_screen_variants")
+
+    def run(name: str, seconds: list[float], solved: int) -> dict:
+        d = tmp_path / name
+        d.mkdir()
+        (d / "generations.csv").write_text("generation,std_fitness,seconds\n" +
+                                           "".join(f"{g},10.0,{s}\n" for g, s in enumerate(seconds)))
+        return {"variant": "v", "seed": name, "run_dir": str(d), "escaped": "1", "follower": "1",
+                "test1_success_pct": "60", "solves_all_scenes": str(solved), "best_fitness": "900"}
+
+    rows = [run("a", [1800.0, 1800.0], 1), run("b", [3600.0, 3600.0], 0), run("c", [1800.0, 5400.0], 0)]
+    assert script.evolution_hours(rows[0]) == 1.0
+    got = {r["variant"]: r for r in script.compare({"v": rows}, "v")}["v"]
+    # the median run took 2 h; the three runs' 5 h bought one solving run
+    assert got["evolution_hours_median"] == 2.0 and got["evolution_hours_per_solving_run"] == 5.0
+    unsolved = script.compare({"v": [dict(r, solves_all_scenes="0") for r in rows]}, "v")[0]
+    assert unsolved["evolution_hours_per_solving_run"] != unsolved["evolution_hours_per_solving_run"]  # NaN: none solved
+    assert "| 2.00, 5.00 |" in script.markdown([got], "v")
