@@ -10,7 +10,8 @@ runs' best Test I success; and its count of runs solving all three against the p
 A run's Test I is its own RUN/test1/ (as `roadevo campaign` post-steps write it) or, for runs
 tested together, the --test1 directory whose test1.csv has the run's rows. A run's reading is the
 file of experiments/readings/ whose gene ranges, selection, noise amplitude and start heading its
-config.toml has.
+config.toml has, or for runs inside a folder given as ``--group NAME=FOLDER`` that NAME (runs of
+one reading that differ in something else, such as a campaign's variant).
 Writes OUT/runs.csv, OUT/runs.md, OUT/readings.md and, per reading, Table 2 and Figure 4 of its
 runs' Test I trials put together in OUT/READING/ (table2.md/.csv, figure4.png/.csv).
 """
@@ -51,8 +52,16 @@ def main(argv=None) -> None:
     ap.add_argument("runs", nargs="+", type=Path, help="run directories")
     ap.add_argument("--test1", type=Path, action="append", default=[], help="a `roadevo test1` output directory holding some of the runs")
     ap.add_argument("--baseline", default="first", help="the reading every other is compared with (default: first)")
+    ap.add_argument("--group", action="append", default=[], metavar="NAME=FOLDER",
+                    help="runs inside FOLDER are the group NAME instead of their reading (repeatable)")
     ap.add_argument("--out", type=Path, required=True)
     args = ap.parse_args(argv)
+    groups = []
+    for spec in args.group:
+        name, sep, folder = spec.partition("=")
+        if not sep or not name or not folder:
+            raise SystemExit(f"--group {spec!r}: expected NAME=FOLDER")
+        groups.append((name, Path(folder).resolve()))
     shared: dict[str, list[dict]] = {}
     for d in args.test1:
         for row in read_trials_csv(d / "test1.csv"):
@@ -64,7 +73,7 @@ def main(argv=None) -> None:
         if not own.exists() and label not in shared:
             raise SystemExit(f"{run}: no Test I: neither {own} nor rows of run {label} in any --test1 directory")
         trials = read_trials_csv(own) if own.exists() else shared[label]
-        reading = reading_of(run)
+        reading = next((name for name, folder in groups if folder in run.resolve().parents), None) or reading_of(run)
         rows.append(run_outcome(reading, int(load_config(run / "config.toml").seed), run, trials))
         trials_of.setdefault(reading, []).extend(trials)
     args.out.mkdir(parents=True, exist_ok=True)
