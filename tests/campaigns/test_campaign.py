@@ -267,6 +267,10 @@ def test_intervals_and_the_variant_aggregate():
     m, lo, hi = mean_interval([1.0, 2.0, 3.0])
     assert m == 2.0 and math.isclose(hi - m, 4.303 * 1 / math.sqrt(3), rel_tol=1e-6)
     assert math.isnan(mean_interval([5.0])[1])
+    # two runs' best Test I far apart: the t interval runs past 0 and 100, the percentages cannot
+    m, lo, hi = mean_interval([75.6, 48.0], bounds=(0.0, 100.0))
+    assert m == pytest.approx(61.8) and (lo, hi) == (0.0, 100.0)
+    assert mean_interval([75.6, 48.0])[1] < 0.0
     rows = [{"seed": s, "escaped": e, "follower": f, "test1_agent": "", "solves_all_scenes": ""}
             for s, e, f in [(1, 1, 1), (2, 1, 0), (3, 0, 0)]]
     agg = variant_aggregate("v", rows)

@@ -347,8 +347,9 @@ def t975(df: int) -> float:
     return _T975[df - 1] if df <= len(_T975) else Z95 + (Z95**3 + Z95) / (4 * df)
 
 
-def mean_interval(values: list[float]) -> tuple[float, float, float]:
-    """(mean, low, high): the 95 % t interval of the mean (nan bounds for fewer than 2 values)."""
+def mean_interval(values: list[float], bounds: tuple[float, float] = (-math.inf, math.inf)) -> tuple[float, float, float]:
+    """(mean, low, high): the 95 % t interval of the mean (nan bounds for fewer than 2 values),
+    cut to ``bounds``, the range the values can take (a mean of percentages is not below 0)."""
     if not values:
         return math.nan, math.nan, math.nan
     m = sum(values) / len(values)
@@ -356,7 +357,7 @@ def mean_interval(values: list[float]) -> tuple[float, float, float]:
         return m, math.nan, math.nan
     sd = math.sqrt(sum((v - m) ** 2 for v in values) / (len(values) - 1))
     h = t975(len(values) - 1) * sd / math.sqrt(len(values))
-    return m, m - h, m + h
+    return m, max(m - h, bounds[0]), min(m + h, bounds[1])
 
 
 def run_outcome(variant: str, seed: int, run: Path, test1_rows: list[dict] | None = None) -> dict:
@@ -411,7 +412,7 @@ def variant_aggregate(variant: str, rows: list[dict]) -> dict:
     if tested:
         top = max(tested, key=lambda r: (r["test1_success_pct"], -r["seed"]))
         lo, hi = wilson_interval(top["test1_successes"], top["test1_trials"])
-        m, mlo, mhi = mean_interval([r["test1_success_pct"] for r in tested])
+        m, mlo, mhi = mean_interval([r["test1_success_pct"] for r in tested], bounds=(0.0, 100.0))
         out.update({"best_test1_run": f"{variant}/{run_dir_name(top['seed'])}", "best_test1_agent": top["test1_agent"],
                     "best_test1_pct": top["test1_success_pct"], "best_test1_lo": 100 * lo, "best_test1_hi": 100 * hi,
                     "mean_best_test1_pct": m, "mean_best_test1_lo": mlo, "mean_best_test1_hi": mhi})
