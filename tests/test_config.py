@@ -158,3 +158,16 @@ def test_a_saved_config_laid_over_the_default_keeps_its_meaning():
     recorded = Path(__file__).parent.parent / "docs/results/runs/seed-6/config.toml"
     assert load_configs([recorded]) == load_config(recorded)
     assert load_configs([recorded]).ga.selection == "linear-ranking"
+
+
+def test_the_sharp_roads_config_is_the_sharp_roads_campaign_run():
+    """experiments/sharp-roads.toml (one run's config) and the campaign whose runs it names
+    cannot drift apart: the same config, seed for seed."""
+    from roadevo.campaigns.campaign import load_spec
+
+    experiments = READINGS.parent
+    spec = load_spec(experiments / "sharp-roads-2000.campaign.toml")
+    one_run = load_config(experiments / "sharp-roads.toml")
+    assert (one_run.environments.roads_per_generation, one_run.environments.bound_deg) == (4, 40.0)
+    for seed in spec.seeds:
+        assert spec.run_config("sharp-roads-restart", seed) == dataclasses.replace(one_run, seed=seed)
