@@ -125,15 +125,16 @@ def compare(variants: dict[str, list[dict]], baseline: str) -> list[dict]:
 
 def markdown(rows: list[dict], baseline: str) -> str:
     f = lambda v, d=1: "—" if v is None or v != v else f"{v:.{d}f}"  # noqa: E731
+    pv = lambda v, d: f"{v:.1e}" if v is not None and v == v and 0 < v < 10 ** -d else f(v, d)  # noqa: E731  (0.000 says nothing)
     lines = [f"| variant | runs | escaped (vs {baseline}: Fisher p) | road followers (p) | solve all three scenes [95 %] | "
              f"runs' best Test I: median, max, % | vs {baseline}: U/n1n2, p | flat generations (median) | "
              f"evolution hours: a run (median), per solving run |",
              "|---|---:|---|---|---|---|---|---:|---|"]
     for r in rows:
         vs = r["variant"] == baseline
-        esc_p = "" if vs else f" (p = {f(r['escaped_p'], 2)})"
-        fol_p = "" if vs else f" (p = {f(r['followers_p'], 2)})"
-        t1_vs = "baseline" if vs else f"{f(r.get('test1_u'), 2)}, p = {f(r.get('test1_p'), 3)}"
+        esc_p = "" if vs else f" (p = {pv(r['escaped_p'], 2)})"
+        fol_p = "" if vs else f" (p = {pv(r['followers_p'], 2)})"
+        t1_vs = "baseline" if vs else f"{f(r.get('test1_u'), 2)}, p = {pv(r.get('test1_p'), 3)}"
         lines.append(f"| {r['variant']} | {r['runs']} | {r['escaped']} of {r['runs']}{esc_p} | {r['followers']} of {r['runs']}{fol_p} | "
                      f"{r['solved']} of {r['tested']} [{f(r['solved_lo'], 0)}–{f(r['solved_hi'], 0)} %] | "
                      f"{f(r['test1_median'])}, {f(r['test1_max'])} | {t1_vs} | {f(r['flat_generations_median'], 0)} | "
