@@ -116,9 +116,10 @@ def trapped_summary(runs: list[dict], trapped: int) -> str:
     inside = [r for r in runs if r["flat_generations"] >= trapped]
     outside = [r for r in runs if r["flat_generations"] < trapped]
     k1, k2 = sum(r["escaped"] for r in inside), sum(r["escaped"] for r in outside)
-    p = fisher_exact_test(k1, len(inside), k2, len(outside)) if inside and outside else float("nan")
+    test = (f"Fisher's exact test p = {fisher_exact_test(k1, len(inside), k2, len(outside)):.2g}" if inside and outside
+            else "no test: one group is empty")
     return (f"Runs with >= {trapped} flat generations: {len(inside)}, of which {k1} escaped the blind driver; "
-            f"the other {len(outside)}: {k2} escaped (Fisher's exact test p = {p:.2g}).\n")
+            f"the other {len(outside)}: {k2} escaped ({test}).\n")
 
 
 def markdown(runs: list[dict], last: bool) -> str:

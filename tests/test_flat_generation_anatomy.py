@@ -107,3 +107,5 @@ def test_trapped_runs_against_the_others():
     line = script.trapped_summary(runs, trapped=100)
     # 0 of 2 against 2 of 3: the exact two-sided p of that 2 x 2 table is 0.4
     assert "flat generations: 2, of which 0 escaped" in line and "the other 3: 2 escaped" in line and "p = 0.4)" in line
+    none_trapped = script.trapped_summary([r for r in runs if r["flat_generations"] < 100], trapped=100)
+    assert "flat generations: 0, of which 0 escaped" in none_trapped and "no test: one group is empty" in none_trapped
