@@ -1,0 +1,30 @@
+"""experiments/summarise_test2.py on a hand-made figure6.csv."""
+
+import pytest
+
+from helpers import load_experiment
+
+HEADER = "agent,texture_a,texture_b,label,a_on_b_trials,a_on_b_success_pct,b_on_a_trials,b_on_a_success_pct,dark_portion,light_portion,mean_success\n"
+
+
+def test_success_pairs_solved_and_the_unsolvable_pair(tmp_path, capsys):
+    script = load_experiment("summarise_test2")
+    d = tmp_path / "test2"
+    d.mkdir()
+    (d / "figure6.csv").write_text(HEADER +
+                                   "1-5,grass,sand,x,75,100,75,80,0.5,0.4,0.9\n"
+                                   "1-5,sand,asphalt2,x,75,10,75,0,0.05,0,0.05\n"
+                                   "1-5,grass,asphalt1,x,75,50,75,50,0.25,0.25,0.5\n")
+    assert script.main([str(d), "--out", str(tmp_path / "out")]) == 0
+    row = script.agent_summaries(d / "figure6.csv")[0]
+    assert row["success_pct"] == pytest.approx(100 * (0.9 + 0.05 + 0.5) / 3)
+    assert row["pairs_solved"] == 2  # 0.5 counts
+    assert row["sand_asphalt2_pct"] == "10 / 0"
+    assert row["best_pairs"].startswith("grass/sand 90 %; grass/asphalt1 50 %")
+    assert "| 1-5 | 48.3 | 2 |" in capsys.readouterr().out
+
+
+def test_a_folder_without_figure6_is_refused(tmp_path):
+    script = load_experiment("summarise_test2")
+    with pytest.raises(SystemExit, match="no figure6.csv"):
+        script.main([str(tmp_path), "--out", str(tmp_path / "out")])
