@@ -52,7 +52,10 @@ def read_runs(paths: list[Path]) -> dict[str, list[dict]]:
 
 
 def test1_pct(row: dict) -> float | None:
-    return float(row["test1_success_pct"]) if row["test1_success_pct"] != "" else None
+    """The run's best Test I success, rounded to 3 decimals: runs.csv files write it with 6 or
+    17 significant digits (a campaign's, or summarise_test1's), and 1.33333 and
+    1.3333333333333335 are one tie for the rank test (successes of 225 trials differ by 0.44)."""
+    return round(float(row["test1_success_pct"]), 3) if row["test1_success_pct"] != "" else None
 
 
 def flat_generation_numbers(row: dict) -> list[int] | None:

@@ -34,6 +34,11 @@ from roadevo.evaluation.postevaluation import TEST1_SCENES
 READINGS = Path(__file__).resolve().parent / "readings"
 
 
+def p_value(p: float) -> str:
+    """p to 3 decimals, or in full where that would read 0.000."""
+    return f"{p:.1e}" if 0 < p < 0.001 else f"{p:.3f}"
+
+
 def reading_key(cfg) -> tuple:
     """What a reading file fixes: gene ranges, selection, noise amplitude, start heading."""
     return cfg.genes, cfg.ga.selection, cfg.trial.noise_amplitude, cfg.environments.start_heading_deg
@@ -113,12 +118,12 @@ def main(argv=None) -> None:
         gens = sorted({r["generations"] for r in rs})
         versus = ["—", "—", "—"]
         if base is not None and name != args.baseline:
-            versus = [f"p = {fisher_exact_test(sum(int(r[key]) for r in rs), n, sum(int(r[key]) for r in base), len(base)):.3f}"
+            versus = [f"p = {p_value(fisher_exact_test(sum(int(r[key]) for r in rs), n, sum(int(r[key]) for r in base), len(base)))}"
                       for key in ("escaped", "solves_all_scenes")]
             u, p = rank_sum_test(best, [r["test1_success_pct"] for r in base])
-            versus.append(f"{u / (n * len(base)):.2f}, p = {p:.3f}")
+            versus.append(f"{u / (n * len(base)):.2f}, p = {p_value(p)}")
         solved = sum(int(r["solves_all_scenes"]) for r in rs)
-        versus.append(f"p = {fisher_exact_test(solved, n, *PAPER_SOLVED_RUNS):.3f}")
+        versus.append(f"p = {p_value(fisher_exact_test(solved, n, *PAPER_SOLVED_RUNS))}")
         lines.append(f"| {name} | {n} | {', '.join(map(str, gens))} | {' | '.join(cells)} | {max(best):.1f} %, "
                      f"{statistics.median(best):.1f} % | {' | '.join(versus)} |")
     (args.out / "readings.md").write_text("\n".join(lines) + "\n")

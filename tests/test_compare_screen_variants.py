@@ -104,3 +104,12 @@ def test_p_values_too_small_for_their_digits_are_written_in_full():
            "escaped_p": 0.0004, "followers_p": 0.05, "test1_u": 0.99, "test1_p": 0.0123}
     line = script.markdown([row], "lab").splitlines()[-1]
     assert "9 of 10 (p = 4.0e-04)" in line and "8 of 10 (p = 0.05)" in line and "0.99, p = 0.012" in line
+
+
+def test_the_same_success_written_with_other_digits_is_a_tie():
+    script = load_experiment("compare_screen_variants")
+    a = [{"variant": "lab", "seed": "1", "escaped": "0", "follower": "0", "solves_all_scenes": "0",
+          "test1_success_pct": "1.3333333333333335"}]
+    b = [{"variant": "v", "seed": "1", "escaped": "0", "follower": "0", "solves_all_scenes": "0", "test1_success_pct": "1.33333"}]
+    got = {r["variant"]: r for r in script.compare({"lab": a, "v": b}, "lab")}["v"]
+    assert got["test1_u"] == 0.5  # a tie, not a win by 3e-6

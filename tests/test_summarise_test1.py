@@ -34,3 +34,8 @@ def test_a_malformed_group_is_refused():
     script = load_experiment("summarise_test1")
     with pytest.raises(SystemExit, match="expected NAME=FOLDER"):
         script.main([str(RUNS[0]), "--group", "no-folder", "--out", "unused"])
+
+
+def test_p_values_are_never_written_as_zero():
+    script = load_experiment("summarise_test1")
+    assert script.p_value(0.0123) == "0.012" and script.p_value(9.8e-05) == "9.8e-05" and script.p_value(1.0) == "1.000"
