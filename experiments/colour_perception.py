@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import dataclasses
 from pathlib import Path
 
 from roadevo.analysis import tables
@@ -37,18 +38,20 @@ def main(argv=None) -> None:
     ap.add_argument("--test1", type=Path, help="a `roadevo test1` output directory holding these runs")
     ap.add_argument("--out", type=Path, default=Path("perception"))
     args = ap.parse_args(argv)
-    chosen = best_test1_generation(args.test1 / "test1.csv") if args.test1 else {}
-    for run in args.runs:
-        own = run / "test1" / "test1.csv"
-        if not args.test1 and own.exists():
-            chosen.update(best_test1_generation(own))
+    shared = best_test1_generation(args.test1 / "test1.csv") if args.test1 else {}
     args.out.mkdir(parents=True, exist_ok=True)
+    labels = [run_label(run) for run in args.runs]
     rows, dynamic = [], 0
-    for run in args.runs:
-        agent = load_agent(run, chosen.get(run_label(run)))
+    for run, label in zip(args.runs, labels):
+        own = run / "test1" / "test1.csv"
+        # a run's own Test I names its agent; a shared file names runs by label (seed)
+        generation = shared.get(label) if args.test1 else (best_test1_generation(own).get(label) if own.exists() else None)
+        agent = load_agent(run, generation)
+        if labels.count(label) > 1:  # runs of one seed in several variants: name the variant too
+            agent = dataclasses.replace(agent, label=f"{run.parent.name}/{agent.label}")
         strategies = colour_strategy(agent)
         dynamic += perceives_dynamically(strategies)
-        colour_over_time_figure(agent.label, strategies, args.out / f"colour-over-time-{agent.label}.png",
+        colour_over_time_figure(agent.label, strategies, args.out / f"colour-over-time-{agent.label.replace('/', '-')}.png",
                                 run_config(agent).robot.step_s)
         for s in strategies:
             informative = [c for c in range(3) if c != s.noise_channel]
