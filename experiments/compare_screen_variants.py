@@ -30,7 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from roadevo.analysis.postevaluation_files import FIGURE4_CSV
-from roadevo.evaluation.outcomes import fisher_exact_test, rank_sum_test, wilson_interval
+from roadevo.evaluation.outcomes import fisher_exact_test, format_p_value, rank_sum_test, wilson_interval
 from roadevo.evolution.rundir import GENERATIONS_FILE, read_generations
 from roadevo.optim.restarts import FLAT_STD
 
@@ -128,7 +128,7 @@ def compare(variants: dict[str, list[dict]], baseline: str) -> list[dict]:
 
 def markdown(rows: list[dict], baseline: str) -> str:
     f = lambda v, d=1: "—" if v is None or v != v else f"{v:.{d}f}"  # noqa: E731
-    pv = lambda v, d: f"{v:.1e}" if v is not None and v == v and 0 < v < 10 ** -d else f(v, d)  # noqa: E731  (0.000 says nothing)
+    pv = lambda v, d: f(v, d) if v is None or v != v else format_p_value(v, d)  # noqa: E731
     lines = [f"| variant | runs | escaped (vs {baseline}: Fisher p) | road followers (p) | solve all three scenes [95 %] | "
              f"runs' best Test I: median, max, % | vs {baseline}: U/n1n2, p | flat generations (median) | "
              f"evolution hours: a run (median), per solving run |",

@@ -29,14 +29,10 @@ from roadevo.campaigns.campaign import run_outcome
 from roadevo.config import load_config
 from roadevo.evaluation.agents import run_label
 from roadevo.evaluation.outcomes import PAPER_SOLVED_RUNS, fisher_exact_test, rank_sum_test, wilson_interval
+from roadevo.evaluation.outcomes import format_p_value as p_value
 from roadevo.evaluation.postevaluation import TEST1_SCENES
 
 READINGS = Path(__file__).resolve().parent / "readings"
-
-
-def p_value(p: float) -> str:
-    """p to 3 decimals, or in full where that would read 0.000."""
-    return f"{p:.1e}" if 0 < p < 0.001 else f"{p:.3f}"
 
 
 def reading_key(cfg) -> tuple:

@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from roadevo.evaluation.outcomes import BLIND_DRIVER_CEILING, run_outcome, running_mean, wilson_interval
+from roadevo.evaluation.outcomes import BLIND_DRIVER_CEILING, format_p_value, run_outcome, running_mean, wilson_interval
 
 
 def _records(mean, best=None):
@@ -87,3 +87,8 @@ def test_fisher_exact_test_by_hand():
     assert math.isclose(fisher_exact_test(1, 10, 1, 10), 1.0)
     with pytest.raises(ValueError):
         fisher_exact_test(4, 3, 0, 3)
+
+
+def test_p_values_are_never_written_as_zero():
+    assert format_p_value(0.0123) == "0.012" and format_p_value(9.8e-05) == "9.8e-05" and format_p_value(0.0) == "0.000"
+    assert format_p_value(0.0007, decimals=2) == "7.0e-04" and format_p_value(0.05, decimals=2) == "0.05"

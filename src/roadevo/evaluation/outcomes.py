@@ -140,3 +140,8 @@ def fisher_exact_test(k1: int, n1: int, k2: int, n2: int) -> float:
     observed = prob(k1)
     splits = range(max(0, k - n2), min(k, n1) + 1)
     return min(1.0, sum(prob(x) for x in splits if prob(x) <= observed * (1 + 1e-9)))
+
+
+def format_p_value(p: float, decimals: int = 3) -> str:
+    """A p-value to ``decimals`` decimals, or in full (9.8e-05) where that would read 0.000."""
+    return f"{p:.1e}" if 0 < p < 10 ** -decimals else f"{p:.{decimals}f}"
