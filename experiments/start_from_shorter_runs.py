@@ -38,7 +38,7 @@ from roadevo.campaigns.campaign import campaign_plan, claim_directory, load_spec
 from roadevo.config import ExperimentConfig, config_from_dict, config_to_toml, load_config
 from roadevo.errors import RoadevoError
 from roadevo.evolution.rundir import (BEST_GENOMES_FILE, CHECKPOINT_FILE, CONFIG_FILE, GENERATIONS_FILE,
-                                      load_checkpoint, read_generations, run_dir_name)
+                                      atomic_write_bytes, load_checkpoint, read_generations, run_dir_name)
 from roadevo.optim.restarts import restart_generations
 
 
@@ -79,7 +79,7 @@ def start_run(planned_cfg: ExperimentConfig, target: Path, shorter: Path, checkp
     target.mkdir(parents=True, exist_ok=True)
     for name, source in ((GENERATIONS_FILE, shorter), (BEST_GENOMES_FILE, shorter), (CHECKPOINT_FILE, checkpoints)):
         shutil.copy2(source / name, target / name)
-    (target / CONFIG_FILE).write_text(config_to_toml(planned_cfg))
+    atomic_write_bytes(target / CONFIG_FILE, config_to_toml(planned_cfg).encode())  # as evolve() writes it
     try:
         state = load_checkpoint(target, planned_cfg)  # the checkpoint matches the records it came with
     except RoadevoError:
