@@ -110,6 +110,8 @@ def test_reading_options_are_validated():
         config_from_dict({"ga": {"selection": "tournament"}}, "x.toml")
     with pytest.raises(ConfigError, match="'trial.noise_amplitude' = 1.5 is out of range"):
         config_from_dict({"trial": {"noise_amplitude": 1.5}}, "x.toml")
+    with pytest.raises(ConfigError, match="'fitness.worst_scene_weight' = -0.1 is out of range"):
+        config_from_dict({"fitness": {"worst_scene_weight": -0.1}}, "x.toml")
     with pytest.raises(ConfigError, match="'genes.bias_hidden' must be \\[low, high\\] with low <= high"):
         config_from_dict({"genes": {"bias_hidden": [5.0, -5.0]}}, "x.toml")
 

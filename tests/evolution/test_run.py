@@ -34,6 +34,19 @@ def test_same_seed_same_files(tmp_path):
     assert not np.array_equal(a, np.load(tmp_path / "c" / "best_genomes.npy"))
 
 
+def test_worst_scene_weight_ranks_by_the_blend_of_the_mean_and_the_worst_scene(tmp_path):
+    w = 0.5
+    cfg = config_from_dict({**SMALL, "fitness": {"worst_scene_weight": w}})
+    records = evolve(cfg, tmp_path / "blend").records
+    for rec in records:
+        scenes = [rec["best_scene1_fitness"], rec["best_scene2_fitness"]]  # one trial each
+        assert rec["best_fitness"] == pytest.approx((1 - w) * np.mean(scenes) + w * min(scenes), rel=1e-12)
+    # a blend that differs from the mean somewhere changes what is selected, so the run differs
+    plain = evolve(config_from_dict(SMALL), tmp_path / "plain").records
+    assert [r["best_fitness"] for r in records] != [r["best_fitness"] for r in plain]
+    assert load_config(tmp_path / "blend" / "config.toml").fitness.worst_scene_weight == w
+
+
 def test_environments_are_new_each_generation_and_shared_within(tmp_path):
     cfg = config_from_dict(SMALL)
     e0, e1 = draw_environments(cfg, 0), draw_environments(cfg, 1)

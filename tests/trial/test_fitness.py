@@ -1,6 +1,9 @@
 import math
 
-from roadevo.trial.fitness import trial_fitness, wheel_term
+import numpy as np
+import pytest
+
+from roadevo.trial.fitness import genome_fitness, trial_fitness, wheel_term
 
 
 def test_wheel_term_equation_6():
@@ -18,3 +21,32 @@ def test_trial_fitness_equation_5_golden_values():
     assert math.isclose(trial_fitness(100 * 600.0, 0.4, False, True, **args), 100 * 600 / 180 + 400)
     # still on the first tile: halved
     assert math.isclose(trial_fitness(180 * 10.0, 0.05, True, False, **args), 0.5 * 1.2 * (10 + 50))
+
+
+def test_genome_fitness_at_weight_zero_is_equation_4_to_the_bit():
+    rng = np.random.default_rng(3)
+    f = rng.normal(500.0, 300.0, size=(7, 6))
+    assert np.array_equal(genome_fitness(f, ["scene1", "scene2", "scene3"] * 2, 0.0), f.mean(axis=1))
+
+
+def test_genome_fitness_blends_the_worst_scene_hand_computed():
+    # genome 0 follows roads in scenes 1 and 2 only; genome 1 does a little less in all three
+    f = np.array([[3000.0, 3000.0, 300.0, 3000.0, 3000.0, 300.0],
+                  [2000.0, 2000.0, 2000.0, 2000.0, 2000.0, 2000.0]])
+    scenes = [1, 2, 3, 1, 2, 3]
+    assert genome_fitness(f, scenes, 0.0).tolist() == [2100.0, 2000.0]  # equation 4 prefers genome 0
+    assert genome_fitness(f, scenes, 0.5).tolist() == [0.5 * 2100.0 + 0.5 * 300.0, 2000.0]
+    assert genome_fitness(f, scenes, 1.0).tolist() == [300.0, 2000.0]
+
+
+def test_genome_fitness_scene_means_follow_the_labels_not_the_column_order():
+    f = np.array([[1.0, 10.0, 3.0, 30.0]])
+    # scene "a" has 1 and 3 (mean 2), scene "b" 10 and 30 (mean 20); overall mean 11
+    assert genome_fitness(f, ["a", "b", "a", "b"], 0.25).tolist() == [0.75 * 11.0 + 0.25 * 2.0]
+
+
+def test_genome_fitness_refuses_bad_input():
+    with pytest.raises(ValueError, match="one scene per column"):
+        genome_fitness(np.zeros((2, 3)), [1, 2], 0.5)
+    with pytest.raises(ValueError, match="must lie in"):
+        genome_fitness(np.zeros((2, 3)), [1, 2, 3], 1.5)

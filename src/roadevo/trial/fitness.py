@@ -7,6 +7,9 @@
 η = 0.5 if the robot is still on the first tile at the end of the trial, λ = 1.2 if
 it never left the road; T = 180 even when the trial stopped early (T' < T).
 Like the kinematics, each function is plain Python compiled a second time by Numba.
+
+Beyond the paper, :func:`genome_fitness` can blend F with the mean of the genome's worst
+scene (``FitnessParams.worst_scene_weight``); at weight 0 it is equation 4 exactly.
 """
 
 from __future__ import annotations
@@ -15,6 +18,7 @@ import math
 from dataclasses import dataclass
 
 import numba
+import numpy as np
 
 from roadevo._jit import SERIAL
 
@@ -35,6 +39,11 @@ class FitnessParams:
     """η when the robot is still on the first tile at the end of the trial."""
     stayed_on_road_factor: float = 1.2
     """λ when the robot never left the road."""
+    worst_scene_weight: float = 0.0
+    """w in [0, 1] of F' = (1 − w) F + w min_s F_s, where F_s is the genome's mean over the
+    trials in scene s (beyond the paper; 0 is equation 4). Above 0, a genome that fails one
+    scene ranks below one that does as well on average in all of them: a mix of colours fixed
+    for life can follow roads in at most two of the three scenes."""
 
 
 def wheel_term(s_left, s_right, s_max):
@@ -47,6 +56,25 @@ def trial_fitness(sum_wheel_term, distance_ratio, on_first_tile, left_road, dist
     eta = first_tile_factor if on_first_tile else 1.0
     lam = 1.0 if left_road else stayed_on_road_factor
     return eta * lam * (sum_wheel_term / normaliser_steps + distance_reward * distance_ratio)
+
+
+def genome_fitness(trial_fitness: np.ndarray, scene_of_trial, worst_scene_weight: float) -> np.ndarray:
+    """The fitness evolution ranks by, (genomes,), from each trial's f_e, (genomes, trials):
+    F of equation 4 blended with the worst scene's mean by ``worst_scene_weight``
+    (:attr:`FitnessParams.worst_scene_weight`). ``scene_of_trial``: each trial's scene, any
+    hashable labels, one per column. Higher is better; a non-finite f_e makes F' non-finite."""
+    trial_fitness = np.asarray(trial_fitness, dtype=np.float64)
+    labels = list(scene_of_trial)
+    if trial_fitness.ndim != 2 or len(labels) != trial_fitness.shape[1]:
+        raise ValueError(f"trial fitness of shape {trial_fitness.shape} needs one scene per column, got {len(labels)}")
+    if not 0.0 <= worst_scene_weight <= 1.0:
+        raise ValueError(f"worst_scene_weight = {worst_scene_weight!r} must lie in [0, 1]")
+    mean = trial_fitness.mean(axis=1)
+    if worst_scene_weight == 0.0:
+        return mean  # equation 4 to the bit, as every run before this option was ranked
+    scene_means = np.stack([trial_fitness[:, [j for j, s in enumerate(labels) if s == scene]].mean(axis=1)
+                            for scene in dict.fromkeys(labels)], axis=1)
+    return (1.0 - worst_scene_weight) * mean + worst_scene_weight * scene_means.min(axis=1)
 
 
 wheel_term_jit = numba.njit(inline="always", **SERIAL)(wheel_term)
