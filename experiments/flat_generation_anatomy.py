@@ -31,7 +31,7 @@ import numpy as np
 
 import roadevo
 from roadevo.evaluation.outcomes import fisher_exact_test, run_outcome
-from roadevo.evolution.rundir import CONFIG_FILE
+from roadevo.evolution.rundir import CONFIG_FILE, best_genome_of
 from roadevo.optim.restarts import FLAT_STD, restart_generations
 
 FULL_SPEED_TOLERANCE = 1e-6
@@ -82,7 +82,7 @@ def examine_run(run: Path, per_run: int, last: bool) -> tuple[dict, list[dict]]:
     trials = []
     for g in chosen:
         for k, env in enumerate(roadevo.draw_environments(cfg, g)):
-            summary, trace = roadevo.replay_trial(best[g], env, config=cfg)
+            summary, trace = roadevo.replay_trial(best_genome_of(best, g, run), env, config=cfg)
             trials.append({"run": str(run), "generation": g, "environment": k, "scene": env.scene.name,
                            "std_fitness": records[g]["std_fitness"], "fitness": summary["fitness"],
                            **trial_anatomy(trace, top_speed)})

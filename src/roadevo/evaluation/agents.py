@@ -11,7 +11,8 @@ import numpy as np
 from roadevo.config import ExperimentConfig, load_config
 from roadevo.controller.ctrnn import N_GENES
 from roadevo.errors import GenomeError, RunDirError
-from roadevo.evolution.rundir import BEST_GENOMES_FILE, CONFIG_FILE, RUN_DIR_PREFIX, load_best_genomes, read_generations
+from roadevo.evolution.rundir import (BEST_GENOMES_FILE, CONFIG_FILE, RUN_DIR_PREFIX, best_genome_of, load_best_genomes,
+                                      read_generations)
 
 
 @dataclass(frozen=True)
@@ -76,7 +77,8 @@ def load_agent(spec: str | Path, generation: int | None = None) -> Agent:
             generation = int(np.nanargmax(best)) if best.size else 0
         if not 0 <= generation < genomes.shape[0]:
             raise RunDirError(f"{p}: generation {generation} not in the run (0..{genomes.shape[0] - 1})")
-        return Agent(validate_genome(genomes[generation], f"{p / BEST_GENOMES_FILE}[{generation}]"), f"{run_label(p)}-{generation}", p, generation)
+        return Agent(validate_genome(best_genome_of(genomes, generation, p), f"{p / BEST_GENOMES_FILE}[{generation}]"),
+                     f"{run_label(p)}-{generation}", p, generation)
     if generation is not None:
         raise GenomeError(f"{p}: --generation needs a run directory, not a genome file")
     return Agent(load_genome_file(p), p.stem)

@@ -30,7 +30,7 @@ from roadevo.config import ExperimentConfig
 from roadevo.errors import RunDirError, UsageError
 from roadevo.evaluation.agents import Agent, load_agent, run_config, run_label, validate_genome
 from roadevo.evolution.run import trial_settings
-from roadevo.evolution.rundir import BEST_GENOMES_FILE, load_best_genomes, read_generations
+from roadevo.evolution.rundir import BEST_GENOMES_FILE, best_genome_of, load_best_genomes, read_generations
 from roadevo.scene.road import Road, bend_road, random_road, straight_road
 from roadevo.scene.scenes import colour_scene, texture_scene
 from roadevo.scene.texture import TEXTURE_NAMES
@@ -264,12 +264,19 @@ def select_test1_agents(run_dir: str | Path, top: int = 100) -> list[Agent]:
     if len(rows) != genomes.shape[0]:
         raise RunDirError(f"{run_dir}: generations.csv has {len(rows)} rows but {BEST_GENOMES_FILE} holds "
                           f"{genomes.shape[0]} genomes (files from different runs?)")
-    ranked = sorted((r for r in rows if math.isfinite(r["best_fitness"])), key=lambda r: (-r["best_fitness"], r["generation"]))
-    if not ranked:
+    chosen = generations_for_test1(rows, top)
+    if not chosen:
         raise RunDirError(f"{run_dir}/generations.csv: no generation with a finite best_fitness")
     label = run_label(run_dir)
-    return [Agent(validate_genome(genomes[r["generation"]], f"{run_dir}/{BEST_GENOMES_FILE}[{r['generation']}]"),
-                  f"{label}-{r['generation']}", run_dir, r["generation"]) for r in ranked[:top]]
+    return [Agent(validate_genome(best_genome_of(genomes, g, run_dir), f"{run_dir}/{BEST_GENOMES_FILE}[{g}]"),
+                  f"{label}-{g}", run_dir, g) for g in chosen]
+
+
+def generations_for_test1(rows: list[dict], top: int = 100) -> list[int]:
+    """The generations Test I takes from a run's generations.csv rows: the ``top`` with the highest
+    best fitness, fittest first, ties by earlier generation, NaN skipped."""
+    ranked = sorted((r for r in rows if math.isfinite(r["best_fitness"])), key=lambda r: (-r["best_fitness"], r["generation"]))
+    return [r["generation"] for r in ranked[:top]]
 
 
 def parse_agent_spec(spec: str) -> Agent:

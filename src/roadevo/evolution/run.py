@@ -233,7 +233,8 @@ def check_reproduced(out: Path, generation: int, record: dict, best_genome: np.n
             raise RunDirError(f"{out / GENERATIONS_FILE}: re-evolving the archived run to extend it, generation {generation} "
                               f"gave {column} = {value!r}, but the record says {expected[column]!r}: this code does not "
                               f"reproduce the run (restore its checkpoint to extend it); the run directory is unchanged")
-    if not np.array_equal(best_genome, recorded.best_genomes[generation]):
+    kept = recorded.best_genomes[generation]
+    if not np.isnan(kept).all() and not np.array_equal(best_genome, kept):  # NaN: a generation not kept
         raise RunDirError(f"{out / BEST_GENOMES_FILE}: re-evolving the archived run to extend it, generation {generation}'s "
                           f"best genome differs from the recorded one: this code does not reproduce the run")
 

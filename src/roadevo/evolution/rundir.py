@@ -2,7 +2,10 @@
 
 A run directory holds ``config.toml`` (the resolved config, written when the run starts),
 ``generations.csv`` (one record per generation), ``best_genomes.npy`` (the best genome of each
-generation) and ``checkpoint.npz`` (with the one before it, ``checkpoint.prev.npz``). This
+generation) and ``checkpoint.npz`` (with the one before it, ``checkpoint.prev.npz``). A run
+kept small for the repository may hold ``best_genomes.kept.npz`` instead of
+``best_genomes.npy``: the best genomes of chosen generations only (:func:`keep_best_genomes`),
+since its config.toml evolves all of them again, bit for bit. This
 module owns every one of those names; the generation loop (:mod:`roadevo.evolution.run`) and
 everything that reads runs use them from here.
 """
@@ -29,6 +32,9 @@ from roadevo.optim import get_optimizer
 CONFIG_FILE = "config.toml"
 GENERATIONS_FILE = "generations.csv"
 BEST_GENOMES_FILE = "best_genomes.npy"
+KEPT_BEST_GENOMES_FILE = "best_genomes.kept.npz"
+"""Best genomes of some generations only: arrays ``generations`` (ascending), ``genomes``
+(one row each) and ``n_generations`` (the run's length)."""
 CHECKPOINT_FILE = "checkpoint.npz"
 CHECKPOINT_PREV_FILE = "checkpoint.prev.npz"
 """The checkpoint before the latest: a damaged latest one falls back to it."""
@@ -257,7 +263,7 @@ def archived_state(out: Path, cfg: ExperimentConfig) -> RunState | None:
     out = Path(out)
     if has_checkpoint(out):
         return None
-    if not (out / GENERATIONS_FILE).exists() or not (out / BEST_GENOMES_FILE).exists():
+    if not (out / GENERATIONS_FILE).exists() or not has_best_genomes(out):
         return None
     records = read_generations(out)
     best = load_best_genomes(out)
@@ -279,9 +285,71 @@ def read_generations(run_dir: str | Path) -> list[dict]:
         raise RunDirError(f"{path}: damaged: a row does not hold numbers in every column ({e})") from None
 
 
+def has_best_genomes(run_dir: str | Path) -> bool:
+    """Whether ``run_dir`` holds best genomes, all of them or the kept ones."""
+    p = Path(run_dir)
+    return (p / BEST_GENOMES_FILE).is_file() or (p / KEPT_BEST_GENOMES_FILE).is_file()
+
+
 def load_best_genomes(run_dir: str | Path) -> np.ndarray:
+    """The best genome of every generation, (generations, genes), from best_genomes.npy or, when
+    only best_genomes.kept.npz is there, with NaN rows for the generations it did not keep
+    (:func:`best_genome_of` says so by name when one of those is asked for)."""
+    p = Path(run_dir)
+    if not (p / BEST_GENOMES_FILE).is_file() and (p / KEPT_BEST_GENOMES_FILE).is_file():
+        return _load_kept_best_genomes(p / KEPT_BEST_GENOMES_FILE)
     path = require_run_dir(run_dir, BEST_GENOMES_FILE) / BEST_GENOMES_FILE
     g = np.load(path)
     if g.ndim != 2 or g.shape[1] != N_GENES:
         raise RunDirError(f"{path}: expected an array (generations, {N_GENES}), got {g.shape}")
     return g
+
+
+def _load_kept_best_genomes(path: Path) -> np.ndarray:
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            missing = [k for k in ("generations", "genomes", "n_generations") if k not in z.files]
+            if missing:
+                raise RunDirError(f"{path}: no array '{missing[0]}' (expected generations, genomes, n_generations)")
+            generations, genomes, n = z["generations"], z["genomes"], z["n_generations"]
+    except RunDirError:
+        raise
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile, zlib.error) as e:
+        raise RunDirError(f"{path}: damaged, not a readable .npz ({type(e).__name__}: {e})") from None
+    if n.shape != () or generations.ndim != 1 or genomes.shape != (generations.size, N_GENES):
+        raise RunDirError(f"{path}: expected generations (k,), genomes (k, {N_GENES}) and one n_generations, "
+                          f"got {generations.shape}, {genomes.shape} and {n.shape}")
+    n = int(n)
+    if generations.size and (np.any(np.diff(generations) <= 0) or generations[0] < 0 or generations[-1] >= n):
+        raise RunDirError(f"{path}: 'generations' must rise strictly within 0..{n - 1}")
+    full = np.full((n, N_GENES), np.nan)
+    full[generations] = genomes
+    return full
+
+
+def best_genome_of(genomes: np.ndarray, generation: int, run_dir: str | Path) -> np.ndarray:
+    """Row ``generation`` of :func:`load_best_genomes`; RunDirError when the run kept only some
+    generations and not this one, naming how to get it back."""
+    row = genomes[generation]
+    if np.isnan(row).all():
+        raise RunDirError(f"{Path(run_dir) / KEPT_BEST_GENOMES_FILE}: generation {generation}'s best genome was not kept "
+                          f"(only some generations' were, to keep the run small); evolve the run again from its "
+                          f"{CONFIG_FILE} (roadevo evolve --config {Path(run_dir) / CONFIG_FILE} --out DIR) to get every "
+                          f"generation's, bit for bit")
+    return row
+
+
+def keep_best_genomes(run_dir: str | Path, generations) -> Path:
+    """Write best_genomes.kept.npz beside best_genomes.npy with the best genomes of ``generations``
+    only; the full file is left in place (a repository commits the kept one). Returns its path."""
+    p = Path(run_dir)
+    full = load_best_genomes(p)
+    if np.isnan(full).any():
+        raise RunDirError(f"{p / BEST_GENOMES_FILE}: needed to keep generations, but the run holds only kept ones")
+    chosen = np.array(sorted(set(int(g) for g in generations)), dtype=np.int64)
+    if chosen.size and not (0 <= chosen[0] and chosen[-1] < full.shape[0]):
+        raise RunDirError(f"{p}: cannot keep generations {chosen[0]}..{chosen[-1]}: the run has 0..{full.shape[0] - 1}")
+    buf = io.BytesIO()
+    np.savez_compressed(buf, generations=chosen, genomes=full[chosen], n_generations=np.array(full.shape[0], dtype=np.int64))
+    atomic_write_bytes(p / KEPT_BEST_GENOMES_FILE, buf.getvalue())
+    return p / KEPT_BEST_GENOMES_FILE
