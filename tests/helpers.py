@@ -47,6 +47,17 @@ def straight_driver_genome(speed_sign: float = 1.0) -> np.ndarray:
 # --- run directories --------------------------------------------------------------------------
 
 
+SMALL_RUN = {
+    "seed": 4,
+    "generations": 6,
+    "ga": {"population": 8, "elites": 2, "parents": 4},
+    "environments": {"roads_per_generation": 1, "scenes": [1, 2], "tiles": 8},
+    "trial": {"max_steps": 40},
+    "run": {"checkpoint_seconds": 0.0},
+}
+"""A run of a few seconds with every part of a real one (two scenes, elites, a checkpoint each generation)."""
+
+
 def deterministic_columns(run_dir: Path) -> list[dict]:
     """The rows of a run's generations.csv without the wall-clock seconds."""
     with open(run_dir / "generations.csv", newline="") as f:

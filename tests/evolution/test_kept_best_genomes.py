@@ -6,6 +6,7 @@ import shutil
 import numpy as np
 import pytest
 
+from helpers import SMALL_RUN as SMALL
 from helpers import assert_same_run, load_experiment
 from roadevo.config import config_from_dict
 from roadevo.errors import RunDirError
@@ -14,15 +15,6 @@ from roadevo.evaluation.postevaluation import generations_for_test1, select_test
 from roadevo.evolution.rundir import (KEPT_BEST_GENOMES_FILE, best_genome_of, keep_best_genomes, load_best_genomes,
                                       read_generations)
 from roadevo.evolution.run import evolve
-
-SMALL = {
-    "seed": 4,
-    "generations": 6,
-    "ga": {"population": 8, "elites": 2, "parents": 4},
-    "environments": {"roads_per_generation": 1, "scenes": [1, 2], "tiles": 8},
-    "trial": {"max_steps": 40},
-    "run": {"checkpoint_seconds": 0.0},
-}
 
 
 @pytest.fixture(scope="module")

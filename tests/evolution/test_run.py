@@ -6,18 +6,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from helpers import SMALL_RUN as SMALL
 from helpers import assert_same_run, deterministic_columns, kill_9_mid_run, roadevo_command
 from roadevo.config import ExperimentConfig, config_from_dict, load_config, replace
 from roadevo.evolution.run import draw_environments, evolve
-
-SMALL = {
-    "seed": 4,
-    "generations": 6,
-    "ga": {"population": 8, "elites": 2, "parents": 4},
-    "environments": {"roads_per_generation": 1, "scenes": [1, 2], "tiles": 8},
-    "trial": {"max_steps": 40},
-    "run": {"checkpoint_seconds": 0.0},
-}
 
 
 def test_same_seed_same_files(tmp_path):
