@@ -10,7 +10,9 @@ only when its config equals the campaign run's in everything but
 - ``generations`` (it must be shorter), and
 - ``optimizer.restart``, and then only when both restart settings restart the run after the
   same generations of its records (:func:`roadevo.optim.restarts.restart_generations`, a pure
-  function of the records): a run that one of them would have restarted starts afresh.
+  function of the records): a run that one of them would have restarted starts afresh, and
+- ``fitness.worst_scene_weight`` and ``fitness.worst_scene_from_generation``, when both give
+  every generation of the shorter run the same weight (a blend that starts after them).
 
 Anything else is refused per run, with the reason, and that run is left for the campaign to
 evolve from generation 0. The shorter runs' checkpoints may be kept elsewhere than their
@@ -40,6 +42,7 @@ from roadevo.errors import RoadevoError
 from roadevo.evolution.rundir import (BEST_GENOMES_FILE, CHECKPOINT_FILE, CONFIG_FILE, GENERATIONS_FILE,
                                       atomic_write_bytes, load_checkpoint, read_generations, run_dir_name)
 from roadevo.optim.restarts import restart_generations
+from roadevo.trial.fitness import worst_scene_weight_at
 
 
 def differences(planned: ExperimentConfig, shorter: ExperimentConfig, std_history: list[float]) -> list[str]:
@@ -52,9 +55,14 @@ def differences(planned: ExperimentConfig, shorter: ExperimentConfig, std_histor
     if planned_restarts != shorter_restarts:
         reasons.append(f"the campaign's optimizer.restart restarts it after generations {planned_restarts}, "
                        f"its own after {shorter_restarts}")
+    weights = lambda cfg: [worst_scene_weight_at(cfg.fitness, g) for g in range(shorter.generations)]  # noqa: E731
+    if weights(planned) != weights(shorter):
+        reasons.append("the campaign's fitness.worst_scene_weight ranks some of its generations otherwise than it was ranked")
     same_otherwise = dataclasses.replace(
         planned, generations=shorter.generations,
-        optimizer=dataclasses.replace(planned.optimizer, restart=shorter.optimizer.restart))
+        optimizer=dataclasses.replace(planned.optimizer, restart=shorter.optimizer.restart),
+        fitness=dataclasses.replace(planned.fitness, worst_scene_weight=shorter.fitness.worst_scene_weight,
+                                    worst_scene_from_generation=shorter.fitness.worst_scene_from_generation))
     if same_otherwise != shorter:
         fields = [f"{section.name}" for section in dataclasses.fields(shorter)
                   if getattr(same_otherwise, section.name) != getattr(shorter, section.name)]

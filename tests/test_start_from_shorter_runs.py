@@ -13,6 +13,7 @@ from roadevo.campaigns.multirun import Backend
 from roadevo.evolution.rundir import CHECKPOINT_FILE, read_generations
 from roadevo.evolution.run import evolve
 from roadevo.optim.restarts import RestartParams
+from roadevo.trial.fitness import FitnessParams
 from roadevo.api import resolve_config
 
 BASE = {
@@ -93,3 +94,22 @@ def test_a_run_the_campaign_would_have_restarted_is_refused():
                                                                       restart=RestartParams(after_flat_generations=2)))
     assert script.differences(calm, shorter, [5.0, 5.0, 5.0]) == []  # std 5 is not flat at the default 0.5
     assert "not fewer" in script.differences(shorter, shorter, [5.0, 5.0, 5.0])[0]
+
+
+def test_a_worst_scene_blend_that_starts_after_the_shorter_runs_still_starts_from_them(tmp_path, capsys):
+    script = load_experiment("start_from_shorter_runs")
+    blended = {**BASE, "fitness": {"worst_scene_weight": 0.5, "worst_scene_from_generation": 3}}
+    spec = write_spec(tmp_path / "spec.toml", blended)
+    screen = shorter_runs(spec, tmp_path / "screen", fitness=FitnessParams())  # ranked by equation 4 throughout
+    args = [str(tmp_path / "spec.toml"), "--out", str(tmp_path / "started"), "--variant", "long", "--from", str(screen)]
+    assert script.main(args) == 0
+    assert "2 run(s) started" in capsys.readouterr().out
+    run_campaign(spec, tmp_path / "started", Backend(workers=1, threads=1), quiet=True)
+    run_campaign(spec, tmp_path / "scratch", Backend(workers=1, threads=1), quiet=True)
+    for seed in spec.seeds:
+        assert_same_run(tmp_path / "started" / "long" / f"seed-{seed}", tmp_path / "scratch" / "long" / f"seed-{seed}")
+
+    early = {**BASE, "fitness": {"worst_scene_weight": 0.5, "worst_scene_from_generation": 2}}
+    planned = write_spec(tmp_path / "early.toml", early).run_config("long", 4)
+    reasons = script.differences(planned, dataclasses.replace(planned, generations=3, fitness=FitnessParams()), [5.0] * 3)
+    assert reasons == ["the campaign's fitness.worst_scene_weight ranks some of its generations otherwise than it was ranked"]

@@ -61,7 +61,7 @@ def evaluate(genomes: np.ndarray, environments: list[Environment], *, config: Ex
     Returns arrays of shape (genomes, environments): ``fitness`` per trial (and
     ``individual_fitness()``, the mean per genome of equation 4; evolution ranks by
     :func:`roadevo.trial.fitness.genome_fitness`, which is that mean unless
-    ``config.fitness.worst_scene_weight`` is set), ``steps``,
+    ``config.fitness.worst_scene_weight`` is set for the generation), ``steps``,
     ``left_road``, ``tiles_reached``, ... and with ``trace`` every step's state. ``config``
     gives the trial, robot, fitness, gene ranges and camera (default: the paper's).
     ``map_buffer``: reuse one buffer's memory for the world maps across calls (the results

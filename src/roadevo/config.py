@@ -121,6 +121,7 @@ RANGES: dict[str, tuple[float, float]] = {
     "fitness.first_tile_factor": (0.0, 100.0),
     "fitness.stayed_on_road_factor": (0.0, 100.0),
     "fitness.worst_scene_weight": (0.0, 1.0),
+    "fitness.worst_scene_from_generation": (0, 10**7),
     "camera.width": (5, 10000),
     "camera.height": (5, 10000),
     "camera.hfov_deg": (1.0, 170.0),

@@ -38,6 +38,15 @@ def test_worst_scene_weight_ranks_by_the_blend_of_the_mean_and_the_worst_scene(t
     assert [r["best_fitness"] for r in records] != [r["best_fitness"] for r in plain]
     assert load_config(tmp_path / "blend" / "config.toml").fitness.worst_scene_weight == w
 
+    # from generation 3 on: the first three generations are the plain run's, bit for bit
+    late = evolve(config_from_dict({**SMALL, "fitness": {"worst_scene_weight": w, "worst_scene_from_generation": 3}}),
+                  tmp_path / "late").records
+    without_seconds = lambda rs: [{k: v for k, v in r.items() if k != "seconds"} for r in rs]  # noqa: E731
+    assert without_seconds(late[:3]) == without_seconds(plain[:3])
+    for rec in late[3:]:
+        scenes = [rec["best_scene1_fitness"], rec["best_scene2_fitness"]]
+        assert rec["best_fitness"] == pytest.approx((1 - w) * np.mean(scenes) + w * min(scenes), rel=1e-12)
+
 
 def test_environments_are_new_each_generation_and_shared_within(tmp_path):
     cfg = config_from_dict(SMALL)

@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from roadevo.trial.fitness import genome_fitness, trial_fitness, wheel_term
+from roadevo.trial.fitness import FitnessParams, genome_fitness, trial_fitness, wheel_term, worst_scene_weight_at
 
 
 def test_wheel_term_equation_6():
@@ -50,3 +50,9 @@ def test_genome_fitness_refuses_bad_input():
         genome_fitness(np.zeros((2, 3)), [1, 2], 0.5)
     with pytest.raises(ValueError, match="must lie in"):
         genome_fitness(np.zeros((2, 3)), [1, 2, 3], 1.5)
+
+
+def test_the_worst_scene_weight_starts_at_its_generation():
+    f = FitnessParams(worst_scene_weight=0.5, worst_scene_from_generation=500)
+    assert [worst_scene_weight_at(f, g) for g in (0, 499, 500, 1999)] == [0.0, 0.0, 0.5, 0.5]
+    assert worst_scene_weight_at(FitnessParams(), 1999) == 0.0

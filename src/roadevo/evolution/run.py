@@ -32,7 +32,7 @@ from roadevo.scene.road import random_road
 from roadevo.scene.scenes import colour_scene
 from roadevo.scene.world_map import MapBuffer
 from roadevo.trial.engine import Environment, TrialEngine, TrialSettings
-from roadevo.trial.fitness import genome_fitness
+from roadevo.trial.fitness import genome_fitness, worst_scene_weight_at
 
 STREAM_INITIAL, STREAM_ENVIRONMENTS, STREAM_BREEDING, STREAM_ASK, STREAM_RESTART = 0, 1, 2, 3, 4
 """Generator streams: the optimiser's ``init``, the environments, its ``tell``, its ``ask``, and
@@ -86,7 +86,7 @@ def run_generation(cfg: ExperimentConfig, generation: int, population: np.ndarra
     envs = draw_environments(cfg, generation)
     engine = TrialEngine(envs, trial_settings(cfg), cfg.camera, map_buffer)
     results = engine.run(population)
-    fitness = genome_fitness(results.fitness, [env.scene.name for env in envs], cfg.fitness.worst_scene_weight)
+    fitness = genome_fitness(results.fitness, [env.scene.name for env in envs], worst_scene_weight_at(cfg.fitness, generation))
     return fitness, results, envs
 
 

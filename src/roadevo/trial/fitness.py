@@ -9,7 +9,8 @@ it never left the road; T = 180 even when the trial stopped early (T' < T).
 Like the kinematics, each function is plain Python compiled a second time by Numba.
 
 Beyond the paper, :func:`genome_fitness` can blend F with the mean of the genome's worst
-scene (``FitnessParams.worst_scene_weight``); at weight 0 it is equation 4 exactly.
+scene (``FitnessParams.worst_scene_weight``, from ``worst_scene_from_generation`` on); at
+weight 0 it is equation 4 exactly.
 """
 
 from __future__ import annotations
@@ -44,6 +45,10 @@ class FitnessParams:
     trials in scene s (beyond the paper; 0 is equation 4). Above 0, a genome that fails one
     scene ranks below one that does as well on average in all of them: a mix of colours fixed
     for life can follow roads in at most two of the three scenes."""
+    worst_scene_from_generation: int = 0
+    """First generation ranked by the blend of ``worst_scene_weight``; the generations before it
+    are ranked by equation 4, so that a run can first leave the blind driver, which a genome
+    following roads in one scene only rarely beats on its worst scene."""
 
 
 def wheel_term(s_left, s_right, s_max):
@@ -56,6 +61,11 @@ def trial_fitness(sum_wheel_term, distance_ratio, on_first_tile, left_road, dist
     eta = first_tile_factor if on_first_tile else 1.0
     lam = 1.0 if left_road else stayed_on_road_factor
     return eta * lam * (sum_wheel_term / normaliser_steps + distance_reward * distance_ratio)
+
+
+def worst_scene_weight_at(fitness: FitnessParams, generation: int) -> float:
+    """The worst-scene weight that ranks ``generation``: 0 before ``worst_scene_from_generation``."""
+    return fitness.worst_scene_weight if generation >= fitness.worst_scene_from_generation else 0.0
 
 
 def genome_fitness(trial_fitness: np.ndarray, scene_of_trial, worst_scene_weight: float) -> np.ndarray:
