@@ -173,3 +173,16 @@ def test_the_sharp_roads_config_is_the_sharp_roads_campaign_run():
     assert (one_run.environments.roads_per_generation, one_run.environments.bound_deg) == (4, 40.0)
     for seed in spec.seeds:
         assert spec.run_config("sharp-roads-restart", seed) == dataclasses.replace(one_run, seed=seed)
+
+
+def test_the_worst_scene_late_config_is_the_campaign_run_and_sharp_roads_but_for_the_blend():
+    from roadevo.campaigns.campaign import load_spec
+
+    experiments = READINGS.parent
+    spec = load_spec(experiments / "worst-scene-late-2000.campaign.toml")
+    one_run = load_config(experiments / "worst-scene-late.toml")
+    assert (one_run.fitness.worst_scene_weight, one_run.fitness.worst_scene_from_generation) == (0.5, 500)
+    for seed in spec.seeds:
+        assert spec.run_config("worst-scene-late", seed) == dataclasses.replace(one_run, seed=seed)
+    sharp = load_config(experiments / "sharp-roads.toml")
+    assert dataclasses.replace(one_run, fitness=sharp.fitness) == sharp
