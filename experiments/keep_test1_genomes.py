@@ -18,7 +18,9 @@ from pathlib import Path
 
 from roadevo.analysis.postevaluation_files import POSTEVALUATION_JSON
 from roadevo.evaluation.postevaluation import generations_for_test1
-from roadevo.evolution.rundir import keep_best_genomes, read_generations, require_run_dir
+from roadevo.config import load_config
+from roadevo.evolution.rundir import CONFIG_FILE, keep_best_genomes, read_generations, require_run_dir
+from roadevo.trial.fitness import final_ranking_from
 
 DEFAULT_TOP = 100
 """Test I's generations per run when the run's test1/ does not say (the paper's top 100)."""
@@ -35,7 +37,8 @@ def kept_generations(run_dir: Path, top: int | None = None) -> list[int]:
             meta = json.loads(path.read_text())
             said_top = meta.get("top", said_top) if test == "test1" else said_top
             chosen.update(int(a["generation"]) for a in meta.get("agents", []) if a.get("generation") is not None)
-    chosen.update(generations_for_test1(read_generations(run_dir), top or said_top or DEFAULT_TOP))
+    ranked_from = final_ranking_from(load_config(run_dir / CONFIG_FILE).fitness)
+    chosen.update(generations_for_test1(read_generations(run_dir), top or said_top or DEFAULT_TOP, ranked_from))
     return sorted(chosen)
 
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from helpers import straight_driver_genome
-from roadevo.config import ExperimentConfig, config_from_dict
+from roadevo.config import ExperimentConfig, config_from_dict, config_to_toml
 from roadevo.errors import RunDirError, UsageError
 from roadevo.evaluation import postevaluation as pe
 from roadevo.evaluation.agents import Agent
@@ -129,8 +129,9 @@ def test_evaluate_agents_uses_each_runs_perception(tmp_path):
     assert not np.array_equal(both.steps[:8], both.steps[8:])
 
 
-def _fake_run(d: Path, best_fitness: list[float]) -> np.ndarray:
+def _fake_run(d: Path, best_fitness: list[float], config: dict | None = None) -> np.ndarray:
     d.mkdir(parents=True)
+    (d / "config.toml").write_text(config_to_toml(config_from_dict({"generations": len(best_fitness), **(config or {})})))
     cols = "generation,best_fitness,mean_fitness"
     lines = [cols] + [f"{g},{f!r},0.0" for g, f in enumerate(best_fitness)]
     (d / "generations.csv").write_text("\n".join(lines) + "\n")
@@ -154,6 +155,15 @@ def test_select_test1_agents_takes_the_fittest_generations(tmp_path):
         pe.select_test1_agents(tmp_path / "short")
     with pytest.raises(RunDirError, match="missing: no such run directory"):
         pe.select_test1_agents(tmp_path / "missing")
+
+
+def test_select_test1_agents_of_a_late_worst_scene_blend_takes_the_blends_generations(tmp_path):
+    # generations 0-2 ranked by equation 4, 3-5 by the blend (F' <= F): 9 and 8 do not compete with 4, 6, 5
+    blend = {"fitness": {"worst_scene_weight": 0.5, "worst_scene_from_generation": 3}}
+    _fake_run(tmp_path / "seed-2", [9.0, 8.0, 1.0, 4.0, 6.0, 5.0], blend)
+    assert [a.generation for a in pe.select_test1_agents(tmp_path / "seed-2", top=2)] == [4, 5]
+    rows = [{"generation": g, "best_fitness": f} for g, f in enumerate([9.0, 8.0, 1.0])]
+    assert pe.generations_for_test1(rows, top=2, ranked_from=3) == [0, 1]  # a run stopped before its blend: all
 
 
 def test_agent_specs(tmp_path):

@@ -26,16 +26,18 @@ import numpy as np
 from tqdm import tqdm
 
 from roadevo.camera.camera import Camera
-from roadevo.config import ExperimentConfig
+from roadevo.config import ExperimentConfig, load_config
 from roadevo.errors import RunDirError, UsageError
 from roadevo.evaluation.agents import Agent, load_agent, run_config, run_label, validate_genome
 from roadevo.evolution.run import trial_settings
-from roadevo.evolution.rundir import BEST_GENOMES_FILE, best_genome_of, load_best_genomes, read_generations
+from roadevo.evolution.rundir import (BEST_GENOMES_FILE, CONFIG_FILE, best_genome_of, load_best_genomes, read_generations,
+                                      require_run_dir)
 from roadevo.scene.road import Road, bend_road, random_road, straight_road
 from roadevo.scene.scenes import colour_scene, texture_scene
 from roadevo.scene.texture import TEXTURE_NAMES
 from roadevo.scene.world_map import MapBuffer
 from roadevo.trial.engine import Environment, TrialEngine, TrialSettings
+from roadevo.trial.fitness import final_ranking_from
 
 DEFAULT_SUITE_SEED = 2013
 """Seed of both suites' roads and noise (any value gives suites disjoint from evolution's)."""
@@ -260,11 +262,12 @@ def select_test1_agents(run_dir: str | Path, top: int = 100) -> list[Agent]:
         raise UsageError(f"--top must be >= 1, got {top}")
     run_dir = Path(run_dir)
     rows = read_generations(run_dir)
+    ranked_from = final_ranking_from(load_config(require_run_dir(run_dir, CONFIG_FILE) / CONFIG_FILE).fitness)
     genomes = load_best_genomes(run_dir)
     if len(rows) != genomes.shape[0]:
         raise RunDirError(f"{run_dir}: generations.csv has {len(rows)} rows but {BEST_GENOMES_FILE} holds "
                           f"{genomes.shape[0]} genomes (files from different runs?)")
-    chosen = generations_for_test1(rows, top)
+    chosen = generations_for_test1(rows, top, ranked_from)
     if not chosen:
         raise RunDirError(f"{run_dir}/generations.csv: no generation with a finite best_fitness")
     label = run_label(run_dir)
@@ -272,10 +275,12 @@ def select_test1_agents(run_dir: str | Path, top: int = 100) -> list[Agent]:
                   f"{label}-{g}", run_dir, g) for g in chosen]
 
 
-def generations_for_test1(rows: list[dict], top: int = 100) -> list[int]:
+def generations_for_test1(rows: list[dict], top: int = 100, ranked_from: int = 0) -> list[int]:
     """The generations Test I takes from a run's generations.csv rows: the ``top`` with the highest
-    best fitness, fittest first, ties by earlier generation, NaN skipped."""
-    ranked = sorted((r for r in rows if math.isfinite(r["best_fitness"])), key=lambda r: (-r["best_fitness"], r["generation"]))
+    best fitness, fittest first, ties by earlier generation, NaN skipped; only generations from
+    ``ranked_from`` on (:func:`roadevo.trial.fitness.final_ranking_from`) when the run has any."""
+    eligible = [r for r in rows if r["generation"] >= ranked_from] or rows
+    ranked = sorted((r for r in eligible if math.isfinite(r["best_fitness"])), key=lambda r: (-r["best_fitness"], r["generation"]))
     return [r["generation"] for r in ranked[:top]]
 
 

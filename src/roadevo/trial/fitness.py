@@ -48,7 +48,8 @@ class FitnessParams:
     worst_scene_from_generation: int = 0
     """First generation ranked by the blend of ``worst_scene_weight``; the generations before it
     are ranked by equation 4, so that a run can first leave the blind driver, which a genome
-    following roads in one scene only rarely beats on its worst scene."""
+    following roads in one scene only rarely beats on its worst scene. With a blend, Test I
+    takes its top generations from this one on (best fitnesses are comparable there only)."""
 
 
 def wheel_term(s_left, s_right, s_max):
@@ -66,6 +67,13 @@ def trial_fitness(sum_wheel_term, distance_ratio, on_first_tile, left_road, dist
 def worst_scene_weight_at(fitness: FitnessParams, generation: int) -> float:
     """The worst-scene weight that ranks ``generation``: 0 before ``worst_scene_from_generation``."""
     return fitness.worst_scene_weight if generation >= fitness.worst_scene_from_generation else 0.0
+
+
+def final_ranking_from(fitness: FitnessParams) -> int:
+    """The first generation ranked as the run's last one is: the blend's first when there is a
+    blend, else 0. Best fitnesses are comparable from there on only (F' ≤ F), so Test I chooses
+    its generations among these."""
+    return fitness.worst_scene_from_generation if fitness.worst_scene_weight > 0.0 else 0
 
 
 def genome_fitness(trial_fitness: np.ndarray, scene_of_trial, worst_scene_weight: float) -> np.ndarray:
