@@ -12,7 +12,10 @@ baseline, so the p-values are many comparisons: read them as a ranking for what 
 full runs, not as results. Writes OUT/variants.md, OUT/variants.csv and OUT/variants.png (each
 run's best Test I, a dot per run), and OUT/road_types.md / .csv: per variant, the mean over its
 runs of the best Test I agent's success on each road type and start heading (the rows of
-Figure 4, from each run's ``test1/figure4.csv``).
+Figure 4, from each run's ``test1/figure4.csv``). A variant that shares seeds with the
+baseline is also compared pair by pair (OUT/paired.md / .csv): the same seed gives the same
+first population and roads, so the pairs that disagree carry the difference: runs solving all
+three scenes (McNemar's exact test) and the best Test I (the sign test).
 
     roadevo campaign experiments/reliable-screen.campaign.toml --out docs/results/reliable-screen --so-far
     roadevo campaign experiments/test-like-screen.campaign.toml --out docs/results/test-like-screen --so-far
@@ -30,7 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from roadevo.analysis.postevaluation_files import FIGURE4_CSV
-from roadevo.evaluation.outcomes import fisher_exact_test, format_p_value, rank_sum_test, wilson_interval
+from roadevo.evaluation.outcomes import fisher_exact_test, format_p_value, rank_sum_test, sign_test, wilson_interval
 from roadevo.evolution.rundir import GENERATIONS_FILE, read_generations
 from roadevo.optim.restarts import FLAT_STD
 
@@ -124,6 +127,42 @@ def compare(variants: dict[str, list[dict]], baseline: str) -> list[dict]:
                 row.update({"test1_u": u / (len(t1) * len(base_t1)), "test1_p": p})
         out.append(row)
     return out
+
+
+def paired(variants: dict[str, list[dict]], baseline: str) -> list[dict]:
+    """Per variant sharing seeds with the baseline: its runs against the baseline's of the same seed."""
+    base = {r["seed"]: r for r in variants[baseline]}
+    out = []
+    for name, rows in variants.items():
+        pairs = [(r, base[r["seed"]]) for r in rows if name != baseline and r["seed"] in base]
+        if not pairs:
+            continue
+        solves = [(int(a["solves_all_scenes"]), int(b["solves_all_scenes"])) for a, b in pairs
+                  if a["solves_all_scenes"] != "" and b["solves_all_scenes"] != ""]
+        scores = [(test1_pct(a), test1_pct(b)) for a, b in pairs if test1_pct(a) is not None and test1_pct(b) is not None]
+        only_variant, only_baseline = sum(a > b for a, b in solves), sum(a < b for a, b in solves)
+        higher, lower = sum(a > b for a, b in scores), sum(a < b for a, b in scores)
+        out.append({"variant": name, "baseline": baseline, "pairs": len(pairs), "solve_pairs": len(solves),
+                    "both_solve": sum(a and b for a, b in solves), "only_variant_solves": only_variant,
+                    "only_baseline_solves": only_baseline, "neither_solves": sum(not a and not b for a, b in solves),
+                    "solves_p": sign_test(only_variant, only_baseline), "test1_pairs": len(scores),
+                    "test1_higher": higher, "test1_lower": lower, "test1_ties": len(scores) - higher - lower,
+                    "test1_difference_median": statistics.median(a - b for a, b in scores) if scores else float("nan"),
+                    "test1_p": sign_test(higher, lower),
+                    "seeds": " ".join(a["seed"] for a, _ in pairs)})
+    return out
+
+
+def paired_markdown(rows: list[dict]) -> str:
+    lines = ["| variant | vs | pairs (same seed) | solve all three scenes: both, only the variant, only the baseline, neither "
+             "(McNemar exact p) | best Test I: variant higher, lower, tied (sign test p) | median difference, points |",
+             "|---|---|---:|---|---|---:|"]
+    for r in rows:
+        lines.append(f"| {r['variant']} | {r['baseline']} | {r['pairs']} | {r['both_solve']}, {r['only_variant_solves']}, "
+                     f"{r['only_baseline_solves']}, {r['neither_solves']} (p = {format_p_value(r['solves_p'], 3)}) | "
+                     f"{r['test1_higher']}, {r['test1_lower']}, {r['test1_ties']} (p = {format_p_value(r['test1_p'], 3)}) | "
+                     f"{r['test1_difference_median']:+.1f} |")
+    return "\n".join(lines) + "\n"
 
 
 def markdown(rows: list[dict], baseline: str) -> str:
@@ -229,7 +268,16 @@ def main(argv=None) -> int:
             w.writeheader()
             w.writerows(by_road)
         (a.out / "road_types.md").write_text(road_type_markdown(by_road))
+    pairs = paired(variants, a.baseline)
+    if pairs:
+        with open(a.out / "paired.csv", "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=list(pairs[0]))
+            w.writeheader()
+            w.writerows(pairs)
+        (a.out / "paired.md").write_text(paired_markdown(pairs))
     print((a.out / "variants.md").read_text(), end="")
+    if pairs:
+        print("\n" + (a.out / "paired.md").read_text(), end="")
     return 0
 
 

@@ -113,3 +113,28 @@ def test_the_same_success_written_with_other_digits_is_a_tie():
     b = [{"variant": "v", "seed": "1", "escaped": "0", "follower": "0", "solves_all_scenes": "0", "test1_success_pct": "1.33333"}]
     got = {r["variant"]: r for r in script.compare({"lab": a, "v": b}, "lab")}["v"]
     assert got["test1_u"] == 0.5  # a tie, not a win by 3e-6
+
+
+def test_variants_with_the_baselines_seeds_are_compared_pair_by_pair(tmp_path, capsys):
+    script = load_experiment("compare_screen_variants")
+    a = write_runs(tmp_path / "a.csv", [("base", 1, 1, 1, 50.0, 1), ("base", 2, 1, 1, 30.0, 0), ("base", 3, 1, 0, 5.0, 0),
+                                        ("base", 4, 0, 0, 1.0, 0)])
+    # seed 5 has no baseline twin; seed 1 solves in both, 2 and 3 only in the variant, 4 in neither
+    b = write_runs(tmp_path / "b.csv", [("late", 1, 1, 1, 40.0, 1), ("late", 2, 1, 1, 60.0, 1), ("late", 3, 1, 1, 55.0, 1),
+                                        ("late", 4, 0, 0, 1.0, 0), ("late", 5, 1, 1, 70.0, 1)])
+    assert script.main([str(a), str(b), "--baseline", "base", "--out", str(tmp_path / "out")]) == 0
+    (row,) = list(csv.DictReader(open(tmp_path / "out" / "paired.csv")))
+    assert (row["pairs"], row["both_solve"], row["only_variant_solves"], row["only_baseline_solves"], row["neither_solves"]) \
+        == ("4", "1", "2", "0", "1")
+    assert float(row["solves_p"]) == pytest.approx(0.5)  # 2 discordant pairs one way: 2 * (1/2)^2
+    assert (row["test1_higher"], row["test1_lower"], row["test1_ties"]) == ("2", "1", "1")
+    assert float(row["test1_difference_median"]) == pytest.approx(15.0)  # differences -10, 30, 50, 0
+    assert "| late | base | 4 | 1, 2, 0, 1 (p = 0.500) | 2, 1, 1 (p = 1.000) | +15.0 |" in capsys.readouterr().out
+
+
+def test_no_paired_table_without_shared_seeds(tmp_path):
+    script = load_experiment("compare_screen_variants")
+    a = write_runs(tmp_path / "a.csv", [("lab", 1, 0, 0, 1.0, 0)])
+    b = write_runs(tmp_path / "b.csv", [("wide", 2, 1, 1, 10.0, 0)])
+    assert script.main([str(a), str(b), "--out", str(tmp_path / "out")]) == 0
+    assert not (tmp_path / "out" / "paired.md").exists()

@@ -92,3 +92,14 @@ def test_fisher_exact_test_by_hand():
 def test_p_values_are_never_written_as_zero():
     assert format_p_value(0.0123) == "0.012" and format_p_value(9.8e-05) == "9.8e-05" and format_p_value(0.0) == "0.000"
     assert format_p_value(0.0007, decimals=2) == "7.0e-04" and format_p_value(0.05, decimals=2) == "0.05"
+
+
+def test_sign_test_by_hand():
+    from roadevo.evaluation.outcomes import sign_test
+
+    assert sign_test(4, 0) == 2 / 16  # all four discordant pairs one way: 2 * (1/2)^4
+    assert math.isclose(sign_test(5, 1), 2 * (1 + 6) / 64)
+    assert sign_test(1, 5) == sign_test(5, 1)
+    assert sign_test(3, 3) == 1.0 and sign_test(0, 0) == 1.0
+    with pytest.raises(ValueError, match="non-negative"):
+        sign_test(-1, 2)

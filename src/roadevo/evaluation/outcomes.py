@@ -142,6 +142,20 @@ def fisher_exact_test(k1: int, n1: int, k2: int, n2: int) -> float:
     return min(1.0, sum(prob(x) for x in splits if prob(x) <= observed * (1 + 1e-9)))
 
 
+def sign_test(wins: int, losses: int) -> float:
+    """Two-sided exact p-value that paired outcomes favour either side alike: the binomial
+    probability, at one half, of a split of the ``wins + losses`` discordant pairs at least as
+    uneven as this one (ties left out). On pairs of runs that do or do not solve, McNemar's
+    exact test; on paired scores, the sign test. 1 when there is no discordant pair."""
+    if wins < 0 or losses < 0:
+        raise ValueError(f"counts {wins} and {losses} must be non-negative")
+    n = wins + losses
+    if n == 0:
+        return 1.0
+    tail = sum(math.comb(n, k) for k in range(min(wins, losses) + 1)) / 2 ** n
+    return min(1.0, 2 * tail)
+
+
 def format_p_value(p: float, decimals: int = 3) -> str:
     """A p-value to ``decimals`` decimals, or in full (9.8e-05) where that would read 0.000."""
     return f"{p:.1e}" if 0 < p < 10 ** -decimals else f"{p:.{decimals}f}"
