@@ -242,6 +242,13 @@ def road_type_markdown(rows: list[dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def write_csv(path: Path, rows: list[dict], columns: list[str] | None = None) -> None:
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=columns or list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("runs_csv", type=Path, nargs="+", help="runs.csv of a campaign (or of its so-far/)")
@@ -255,25 +262,16 @@ def main(argv=None) -> int:
     rows = compare(variants, a.baseline)
     a.out.mkdir(parents=True, exist_ok=True)
     columns = list(dict.fromkeys(k for r in rows for k in r))
-    with open(a.out / "variants.csv", "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=columns)
-        w.writeheader()
-        w.writerows(rows)
+    write_csv(a.out / "variants.csv", rows, columns)
     (a.out / "variants.md").write_text(markdown(rows, a.baseline))
     figure(variants, a.baseline, a.out / "variants.png")
     by_road = road_type_success(variants)
     if by_road:
-        with open(a.out / "road_types.csv", "w", newline="") as f:
-            w = csv.DictWriter(f, fieldnames=list(by_road[0]))
-            w.writeheader()
-            w.writerows(by_road)
+        write_csv(a.out / "road_types.csv", by_road)
         (a.out / "road_types.md").write_text(road_type_markdown(by_road))
     pairs = paired(variants, a.baseline)
     if pairs:
-        with open(a.out / "paired.csv", "w", newline="") as f:
-            w = csv.DictWriter(f, fieldnames=list(pairs[0]))
-            w.writeheader()
-            w.writerows(pairs)
+        write_csv(a.out / "paired.csv", pairs)
         (a.out / "paired.md").write_text(paired_markdown(pairs))
     print((a.out / "variants.md").read_text(), end="")
     if pairs:
