@@ -29,16 +29,12 @@ DEFAULT_TOP = 100
 def kept_generations(run_dir: Path, top: int | None = None) -> list[int]:
     """The generations to keep: Test I's top ones (``top``, else test1/'s own, else 100) and
     every agent the run's test1/ and test2/ results name."""
-    chosen: set[int] = set()
-    said_top = None
-    for test in ("test1", "test2"):
-        path = run_dir / test / POSTEVALUATION_JSON
-        if path.is_file():
-            meta = json.loads(path.read_text())
-            said_top = meta.get("top", said_top) if test == "test1" else said_top
-            chosen.update(int(a["generation"]) for a in meta.get("agents", []) if a.get("generation") is not None)
+    meta = {test: json.loads(path.read_text()) for test in ("test1", "test2")
+            if (path := run_dir / test / POSTEVALUATION_JSON).is_file()}
+    chosen = {int(a["generation"]) for m in meta.values() for a in m.get("agents", []) if a.get("generation") is not None}
+    top = top or meta.get("test1", {}).get("top") or DEFAULT_TOP
     ranked_from = final_ranking_from(load_config(run_dir / CONFIG_FILE).fitness)
-    chosen.update(generations_for_test1(read_generations(run_dir), top or said_top or DEFAULT_TOP, ranked_from))
+    chosen.update(generations_for_test1(read_generations(run_dir), top, ranked_from))
     return sorted(chosen)
 
 

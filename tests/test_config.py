@@ -162,27 +162,26 @@ def test_a_saved_config_laid_over_the_default_keeps_its_meaning():
     assert load_configs([recorded]).ga.selection == "linear-ranking"
 
 
-def test_the_sharp_roads_config_is_the_sharp_roads_campaign_run():
-    """experiments/sharp-roads.toml (one run's config) and the campaign whose runs it names
-    cannot drift apart: the same config, seed for seed."""
+def _one_run_config_of_campaign(config_name: str, spec_name: str, variant: str):
+    """experiments/CONFIG (one run's config), checked equal to every run of the campaign that it
+    names, seed for seed, so that the two cannot drift apart."""
     from roadevo.campaigns.campaign import load_spec
 
     experiments = READINGS.parent
-    spec = load_spec(experiments / "sharp-roads-2000.campaign.toml")
-    one_run = load_config(experiments / "sharp-roads.toml")
-    assert (one_run.environments.roads_per_generation, one_run.environments.bound_deg) == (4, 40.0)
+    spec = load_spec(experiments / spec_name)
+    one_run = load_config(experiments / config_name)
     for seed in spec.seeds:
-        assert spec.run_config("sharp-roads-restart", seed) == dataclasses.replace(one_run, seed=seed)
+        assert spec.run_config(variant, seed) == dataclasses.replace(one_run, seed=seed)
+    return one_run
+
+
+def test_the_sharp_roads_config_is_the_sharp_roads_campaign_run():
+    one_run = _one_run_config_of_campaign("sharp-roads.toml", "sharp-roads-2000.campaign.toml", "sharp-roads-restart")
+    assert (one_run.environments.roads_per_generation, one_run.environments.bound_deg) == (4, 40.0)
 
 
 def test_the_worst_scene_late_config_is_the_campaign_run_and_sharp_roads_but_for_the_blend():
-    from roadevo.campaigns.campaign import load_spec
-
-    experiments = READINGS.parent
-    spec = load_spec(experiments / "worst-scene-late-2000.campaign.toml")
-    one_run = load_config(experiments / "worst-scene-late.toml")
+    one_run = _one_run_config_of_campaign("worst-scene-late.toml", "worst-scene-late-2000.campaign.toml", "worst-scene-late")
     assert (one_run.fitness.worst_scene_weight, one_run.fitness.worst_scene_from_generation) == (0.5, 500)
-    for seed in spec.seeds:
-        assert spec.run_config("worst-scene-late", seed) == dataclasses.replace(one_run, seed=seed)
-    sharp = load_config(experiments / "sharp-roads.toml")
+    sharp = load_config(READINGS.parent / "sharp-roads.toml")
     assert dataclasses.replace(one_run, fitness=sharp.fitness) == sharp
