@@ -185,3 +185,14 @@ def test_the_worst_scene_late_config_is_the_campaign_run_and_sharp_roads_but_for
     assert (one_run.fitness.worst_scene_weight, one_run.fitness.worst_scene_from_generation) == (0.5, 500)
     sharp = load_config(READINGS.parent / "sharp-roads.toml")
     assert dataclasses.replace(one_run, fitness=sharp.fitness) == sharp
+
+
+def test_the_longer_worst_scene_late_campaigns_differ_from_their_config_only_in_generations():
+    from roadevo.campaigns.campaign import load_spec
+
+    one_run = load_config(READINGS.parent / "worst-scene-late.toml")
+    for spec_name, variant, generations in [("worst-scene-late-more.campaign.toml", "worst-scene-late", 2000),
+                                            ("worst-scene-late-3000.campaign.toml", "worst-scene-late-3000", 3000)]:
+        spec = load_spec(READINGS.parent / spec_name)
+        for seed in spec.seeds:
+            assert spec.run_config(variant, seed) == dataclasses.replace(one_run, seed=seed, generations=generations)
