@@ -5,7 +5,8 @@ at least 0.5), its best pairs, and the pair the paper names as unsolvable (sand 
     python experiments/summarise_test2.py docs/results/sharp-roads-2000/*/seed-*/test2 --out DIR
 
 Each argument is a Test II output directory (``roadevo test2 --out``, or a campaign run's
-``test2/`` post-step); its ``figure6.csv`` is read. Writes DIR/test2.md and DIR/test2.csv.
+``test2/`` post-step); its ``figure6.csv`` is read. Writes DIR/test2.md, DIR/test2.csv and DIR/figure6-AGENT.png, the paper's
+Figure 6 of the agent with the highest Test II success (the first such, on a tie).
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ import argparse
 import csv
 from pathlib import Path
 
+from roadevo.analysis.figures import figure6
 from roadevo.analysis.postevaluation_files import FIGURE6_CSV
 
 SOLVED = 0.5
@@ -45,6 +47,13 @@ def agent_summaries(figure6_csv: Path) -> list[dict]:
     return out
 
 
+def figure6_rows(figure6_csv: Path, agent: str) -> list[dict]:
+    """One agent's rows of a figure6.csv, with the bar portions as numbers, for the figure."""
+    with open(figure6_csv, newline="") as f:
+        rows = [r for r in csv.DictReader(f) if r["agent"] == agent]
+    return [{**r, "dark_portion": float(r["dark_portion"]), "light_portion": float(r["light_portion"])} for r in rows]
+
+
 def markdown(rows: list[dict]) -> str:
     lines = ["| agent | Test II success % | pairs solved (of 15) | best pairs (mean of both orderings) | sand on asphalt 2 / asphalt 2 on sand, % |",
              "|---|---:|---:|---|---|"]
@@ -56,7 +65,7 @@ def markdown(rows: list[dict]) -> str:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("test2_dirs", nargs="+", type=Path, help="Test II output directories (each with figure6.csv)")
-    ap.add_argument("--out", type=Path, required=True, help="folder for test2.md and test2.csv")
+    ap.add_argument("--out", type=Path, required=True, help="folder for test2.md, test2.csv and the best agent's Figure 6")
     a = ap.parse_args(argv)
     rows = []
     for d in a.test2_dirs:
@@ -69,6 +78,8 @@ def main(argv=None) -> int:
         w.writeheader()
         w.writerows(rows)
     (a.out / "test2.md").write_text(markdown(rows))
+    best = max(rows, key=lambda r: r["success_pct"])
+    figure6(figure6_rows(Path(best["source"]) / FIGURE6_CSV, best["agent"]), a.out / f"figure6-{best['agent']}.png")
     print(markdown(rows), end="")
     return 0
 

@@ -22,6 +22,18 @@ def test_success_pairs_solved_and_the_unsolvable_pair(tmp_path, capsys):
     assert row["sand_asphalt2_pct"] == "10 / 0"
     assert row["best_pairs"].startswith("grass/sand 90 %; grass/asphalt1 50 %")
     assert "| 1-5 | 48.3 | 2 |" in capsys.readouterr().out
+    assert (tmp_path / "out" / "figure6-1-5.png").stat().st_size > 0
+
+
+def test_the_figure_is_of_the_agent_with_the_best_test2(tmp_path):
+    script = load_experiment("summarise_test2")
+    for name, rows in [("a", "1-5,grass,sand,x,75,20,75,20,0.1,0.1,0.2\n"),
+                       ("b", "2-9,grass,sand,x,75,60,75,40,0.3,0.2,0.5\n3-1,grass,sand,x,75,0,75,0,0,0,0\n")]:
+        (tmp_path / name).mkdir()
+        (tmp_path / name / "figure6.csv").write_text(HEADER + rows)
+    assert script.main([str(tmp_path / "a"), str(tmp_path / "b"), "--out", str(tmp_path / "out")]) == 0
+    assert sorted(p.name for p in (tmp_path / "out").glob("*.png")) == ["figure6-2-9.png"]
+    assert script.figure6_rows(tmp_path / "b" / "figure6.csv", "2-9")[0]["dark_portion"] == 0.3
 
 
 def test_a_folder_without_figure6_is_refused(tmp_path):
