@@ -12,6 +12,8 @@ tested together, the --test1 directory whose test1.csv has the run's rows. A run
 file of experiments/readings/ whose gene ranges, selection, noise amplitude and start heading its
 config.toml has, or for runs inside a folder given as ``--group NAME=FOLDER`` that NAME (runs of
 one reading that differ in something else, such as a campaign's variant).
+Per run it also counts the Test I agents that meet the rule in every scene, whichever is
+best: a diagnostic of how near a run came (the rule itself judges the run's best agent only).
 Writes OUT/runs.csv, OUT/runs.md, OUT/readings.md and, per reading, Table 2 and Figure 4 of its
 runs' Test I trials put together in OUT/READING/ (table2.md/.csv, figure4.png/.csv).
 """
@@ -24,11 +26,11 @@ import statistics
 from pathlib import Path
 
 from roadevo.analysis.postevaluation_files import write_test1_tables
-from roadevo.analysis.tables import read_trials_csv
+from roadevo.analysis.tables import read_trials_csv, success_by_scene, summarise_agents
 from roadevo.campaigns.campaign import run_outcome
 from roadevo.config import load_config
 from roadevo.evaluation.agents import run_label
-from roadevo.evaluation.outcomes import PAPER_SOLVED_RUNS, fisher_exact_test, rank_sum_test, wilson_interval
+from roadevo.evaluation.outcomes import PAPER_SOLVED_RUNS, fisher_exact_test, rank_sum_test, solves_all_scenes, wilson_interval
 from roadevo.evaluation.outcomes import format_p_value as p_value
 from roadevo.evaluation.postevaluation import TEST1_SCENES
 
@@ -46,6 +48,11 @@ def reading_of(run: Path) -> str:
         if reading_key(load_config(path)) == reading_key(cfg):
             return path.stem
     return "other"
+
+
+def agents_meeting_the_rule(trials: list[dict]) -> int:
+    """How many of the agents in these Test I rows succeed in at least 50 % of each scene's trials."""
+    return sum(solves_all_scenes(success_by_scene(trials, a.agent)) for a in summarise_agents(trials))
 
 
 def main(argv=None) -> None:
@@ -75,7 +82,8 @@ def main(argv=None) -> None:
             raise SystemExit(f"{run}: no Test I: neither {own} nor rows of run {label} in any --test1 directory")
         trials = read_trials_csv(own) if own.exists() else shared[label]
         reading = next((name for name, folder in groups if folder in run.resolve().parents), None) or reading_of(run)
-        rows.append(run_outcome(reading, int(load_config(run / "config.toml").seed), run, trials))
+        rows.append(run_outcome(reading, int(load_config(run / "config.toml").seed), run, trials)
+                    | {"test1_agents": len({t["agent"] for t in trials}), "test1_agents_meeting_rule": agents_meeting_the_rule(trials)})
         trials_of.setdefault(reading, []).extend(trials)
     args.out.mkdir(parents=True, exist_ok=True)
     for reading, trials in trials_of.items():
@@ -87,13 +95,13 @@ def main(argv=None) -> None:
         w.writeheader()
         w.writerows(rows)
     md = ["| reading | seed | generations | escaped | follower | best Test I agent | Test I % | " +
-          " | ".join(f"scene {s} %" for s in TEST1_SCENES) + " | solves all three |",
-          "|---|---:|---:|---|---|---|---:|" + "---:|" * len(TEST1_SCENES) + "---|"]
+          " | ".join(f"scene {s} %" for s in TEST1_SCENES) + " | solves all three | Test I agents meeting the rule |",
+          "|---|---:|---:|---|---|---|---:|" + "---:|" * len(TEST1_SCENES) + "---|---:|"]
     for r in rows:
         md.append(f"| {r['variant']} | {r['seed']} | {r['generations']} | {'yes' if r['escaped'] else 'no'} | "
                   f"{'yes' if r['follower'] else 'no'} | {r['test1_agent']} | {r['test1_success_pct']:.1f} | " +
                   " | ".join(f"{r[f'test1_scene{s}_pct']:.1f}" for s in TEST1_SCENES) +
-                  f" | {'**yes**' if r['solves_all_scenes'] else 'no'} |")
+                  f" | {'**yes**' if r['solves_all_scenes'] else 'no'} | {r['test1_agents_meeting_rule']} of {r['test1_agents']} |")
     (args.out / "runs.md").write_text("\n".join(md) + "\n")
     by_reading: dict[str, list[dict]] = {}
     for r in rows:

@@ -39,3 +39,25 @@ def test_a_malformed_group_is_refused():
 def test_p_values_are_never_written_as_zero():
     script = load_experiment("summarise_test1")
     assert script.p_value(0.0123) == "0.012" and script.p_value(9.8e-05) == "9.8e-05" and script.p_value(1.0) == "1.000"
+
+
+def test_agents_meeting_the_rule_count_every_agent_at_50_percent_in_each_scene():
+    script = load_experiment("summarise_test1")
+
+    def trials(agent, successes_by_scene):
+        return [{"agent": agent, "run": 1, "generation": int(agent), "scene": scene, "success": int(k < wins),
+                 "tiles_traversed_pct": 0.0} for scene, wins in successes_by_scene.items() for k in range(4)]
+
+    rows = (trials("1", {1: 2, 2: 4, 3: 3})      # 50 % counts
+            + trials("2", {1: 4, 2: 4, 3: 1})    # best overall, but 25 % in scene 3
+            + trials("3", {1: 1, 2: 1, 3: 1}))
+    assert script.agents_meeting_the_rule(rows) == 1
+
+
+def test_runs_md_counts_the_agents_meeting_the_rule(tmp_path):
+    script = load_experiment("summarise_test1")
+    script.main([str(RUNS[1]), "--baseline", "lab", "--out", str(tmp_path)])
+    with open(tmp_path / "runs.csv", newline="") as f:
+        (row,) = csv.DictReader(f)
+    assert row["test1_agents"] == "100" and int(row["test1_agents_meeting_rule"]) == 0  # 113-1214 misses scene 2 by 0.7
+    assert "| 0 of 100 |" in (tmp_path / "runs.md").read_text()

@@ -122,12 +122,17 @@ def best_agent(rows: list[dict]) -> tuple[AgentSummary, dict[int, float]] | None
     if not summaries:
         return None
     top = summaries[0]
-    mine = [r for r in rows if r["agent"] == top.agent]
+    return top, success_by_scene(rows, top.agent)
+
+
+def success_by_scene(rows: list[dict], agent: str) -> dict[int, float]:
+    """One agent's success % per scene over its trial rows (keys: its rows' scenes, ascending)."""
+    mine = [r for r in rows if r["agent"] == agent]
     per_scene = {}
     for scene in sorted({int(r["scene"]) for r in mine}):
         outcomes = [bool(r["success"]) for r in mine if int(r["scene"]) == scene]
         per_scene[scene] = 100.0 * sum(outcomes) / len(outcomes)
-    return top, per_scene
+    return per_scene
 
 
 def best_per_run(summaries: list[AgentSummary]) -> list[AgentSummary]:
