@@ -13,7 +13,9 @@ file of experiments/readings/ whose gene ranges, selection, noise amplitude and 
 config.toml has, or for runs inside a folder given as ``--group NAME=FOLDER`` that NAME (runs of
 one reading that differ in something else, such as a campaign's variant).
 Per run it also counts the Test I agents that meet the rule in every scene, whichever is
-best: a diagnostic of how near a run came (the rule itself judges the run's best agent only).
+best: a diagnostic of how near a run came (the rule itself judges the run's best agent only),
+and, where the run has a Test II of its best Test I agent (RUN/test2/figure6.csv, as the campaign
+post-step writes it), that agent's Test II success; per reading the best of those.
 Writes OUT/runs.csv, OUT/runs.md, OUT/readings.md and, per reading, Table 2 and Figure 4 of its
 runs' Test I trials put together in OUT/READING/ (table2.md/.csv, figure4.png/.csv).
 """
@@ -26,7 +28,8 @@ import statistics
 from pathlib import Path
 
 from roadevo.analysis.postevaluation_files import write_test1_tables
-from roadevo.analysis.tables import read_trials_csv, success_by_scene, summarise_agents
+from roadevo.analysis.postevaluation_files import FIGURE6_CSV
+from roadevo.analysis.tables import read_trials_csv, success_by_scene, summarise_agents, test2_success_pct
 from roadevo.campaigns.campaign import run_outcome
 from roadevo.config import load_config
 from roadevo.evaluation.agents import run_label
@@ -53,6 +56,15 @@ def reading_of(run: Path) -> str:
 def agents_meeting_the_rule(trials: list[dict]) -> int:
     """How many of the agents in these Test I rows succeed in at least 50 % of each scene's trials."""
     return sum(solves_all_scenes(success_by_scene(trials, a.agent)) for a in summarise_agents(trials))
+
+
+def test2_of(run: Path, agent: str) -> float | str:
+    """The Test II success % of ``agent`` in the run's own test2/ ('' when it has none)."""
+    path = run / "test2" / FIGURE6_CSV
+    if not path.exists():
+        return ""
+    with open(path, newline="") as f:
+        return test2_success_pct(list(csv.DictReader(f))).get(agent, "")
 
 
 def main(argv=None) -> None:
@@ -84,6 +96,7 @@ def main(argv=None) -> None:
         reading = next((name for name, folder in groups if folder in run.resolve().parents), None) or reading_of(run)
         rows.append(run_outcome(reading, int(load_config(run / "config.toml").seed), run, trials)
                     | {"test1_agents": len({t["agent"] for t in trials}), "test1_agents_meeting_rule": agents_meeting_the_rule(trials)})
+        rows[-1]["test2_success_pct"] = test2_of(run, rows[-1]["test1_agent"])
         trials_of.setdefault(reading, []).extend(trials)
     args.out.mkdir(parents=True, exist_ok=True)
     for reading, trials in trials_of.items():
@@ -95,22 +108,23 @@ def main(argv=None) -> None:
         w.writeheader()
         w.writerows(rows)
     md = ["| reading | seed | generations | escaped | follower | best Test I agent | Test I % | " +
-          " | ".join(f"scene {s} %" for s in TEST1_SCENES) + " | solves all three | Test I agents meeting the rule |",
-          "|---|---:|---:|---|---|---|---:|" + "---:|" * len(TEST1_SCENES) + "---|---:|"]
+          " | ".join(f"scene {s} %" for s in TEST1_SCENES) + " | solves all three | Test I agents meeting the rule | its Test II % |",
+          "|---|---:|---:|---|---|---|---:|" + "---:|" * len(TEST1_SCENES) + "---|---:|---:|"]
     for r in rows:
         md.append(f"| {r['variant']} | {r['seed']} | {r['generations']} | {'yes' if r['escaped'] else 'no'} | "
                   f"{'yes' if r['follower'] else 'no'} | {r['test1_agent']} | {r['test1_success_pct']:.1f} | " +
                   " | ".join(f"{r[f'test1_scene{s}_pct']:.1f}" for s in TEST1_SCENES) +
-                  f" | {'**yes**' if r['solves_all_scenes'] else 'no'} | {r['test1_agents_meeting_rule']} of {r['test1_agents']} |")
+                  f" | {'**yes**' if r['solves_all_scenes'] else 'no'} | {r['test1_agents_meeting_rule']} of {r['test1_agents']} | "
+                  f"{'—' if r['test2_success_pct'] == '' else format(r['test2_success_pct'], '.1f')} |")
     (args.out / "runs.md").write_text("\n".join(md) + "\n")
     by_reading: dict[str, list[dict]] = {}
     for r in rows:
         by_reading.setdefault(r["variant"], []).append(r)
     base = by_reading.get(args.baseline)
-    lines = ["| reading | runs | generations | escaped (95 %) | followers (95 %) | solve all three (95 %) | best Test I: max, median | vs " +
+    lines = ["| reading | runs | generations | escaped (95 %) | followers (95 %) | solve all three (95 %) | best Test I: max, median | best Test II (agent) | vs " +
              f"{args.baseline}: escaped (Fisher p) | solve all three (Fisher p) | best Test I (Mann–Whitney U/n1n2, p) | "
              f"solve all three vs the paper's {PAPER_SOLVED_RUNS[0]} of {PAPER_SOLVED_RUNS[1]} (Fisher p) |",
-             "|---|---:|---|---|---|---|---|---|---|---|---|"]
+             "|---|---:|---|---|---|---|---|---|---|---|---|---|"]
     for name, rs in by_reading.items():
         n = len(rs)
         cells = []
@@ -128,8 +142,11 @@ def main(argv=None) -> None:
             versus.append(f"{u / (n * len(base)):.2f}, p = {p_value(p)}")
         solved = sum(int(r["solves_all_scenes"]) for r in rs)
         versus.append(f"p = {p_value(fisher_exact_test(solved, n, *PAPER_SOLVED_RUNS))}")
+        tested = [r for r in rs if r["test2_success_pct"] != ""]
+        top2 = max(tested, key=lambda r: r["test2_success_pct"], default=None)
+        test2 = "—" if top2 is None else f"{top2['test2_success_pct']:.1f} % ({top2['test1_agent']}; Test II in {len(tested)} of {n} runs)"
         lines.append(f"| {name} | {n} | {', '.join(map(str, gens))} | {' | '.join(cells)} | {max(best):.1f} %, "
-                     f"{statistics.median(best):.1f} % | {' | '.join(versus)} |")
+                     f"{statistics.median(best):.1f} % | {test2} | {' | '.join(versus)} |")
     (args.out / "readings.md").write_text("\n".join(lines) + "\n")
     print("\n".join(md) + "\n\n" + "\n".join(lines))
 

@@ -17,6 +17,7 @@ from pathlib import Path
 
 from roadevo.analysis.figures import figure6
 from roadevo.analysis.postevaluation_files import FIGURE6_CSV
+from roadevo.analysis.tables import test2_success_pct
 
 SOLVED = 0.5
 """A pair is solved when the mean of its two orderings' success is at least this."""
@@ -34,13 +35,14 @@ def agent_summaries(figure6_csv: Path) -> list[dict]:
     by_agent: dict[str, list[dict]] = {}
     for r in rows:
         by_agent.setdefault(r["agent"], []).append(r)
+    success = test2_success_pct(rows)
     out = []
     for agent, pairs in by_agent.items():
         share = [float(r["mean_success"]) for r in pairs]
         best = sorted(pairs, key=lambda r: -float(r["mean_success"]))[:3]
         hard = [r for r in pairs if {r["texture_a"], r["texture_b"]} == UNSOLVABLE]
         out.append({"agent": agent, "source": str(figure6_csv.parent), "pairs": len(pairs),
-                    "success_pct": 100 * sum(share) / len(share), "pairs_solved": sum(s >= SOLVED for s in share),
+                    "success_pct": success[agent], "pairs_solved": sum(s >= SOLVED for s in share),
                     "best_pairs": "; ".join(f"{r['texture_a']}/{r['texture_b']} {100 * float(r['mean_success']):.0f} %" for r in best),
                     "sand_asphalt2_pct": "" if not hard else
                     f"{float(hard[0]['a_on_b_success_pct']):.0f} / {float(hard[0]['b_on_a_success_pct']):.0f}"})

@@ -60,4 +60,11 @@ def test_runs_md_counts_the_agents_meeting_the_rule(tmp_path):
     with open(tmp_path / "runs.csv", newline="") as f:
         (row,) = csv.DictReader(f)
     assert row["test1_agents"] == "100" and int(row["test1_agents_meeting_rule"]) == 0  # 113-1214 misses scene 2 by 0.7
-    assert "| 0 of 100 |" in (tmp_path / "runs.md").read_text()
+    assert "| 0 of 100 | 32.6 |" in (tmp_path / "runs.md").read_text()
+    assert float(row["test2_success_pct"]) == pytest.approx(32.5778, abs=1e-4)  # its test2/figure6.csv, by hand
+    assert "| 32.6 % (113-1214; Test II in 1 of 1 runs) |" in (tmp_path / "readings.md").read_text()
+
+
+def test_a_run_without_test2_has_an_empty_test2_cell(tmp_path):
+    script = load_experiment("summarise_test1")
+    assert script.test2_of(tmp_path, "1-5") == ""

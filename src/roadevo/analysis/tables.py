@@ -263,3 +263,13 @@ def figure6_data(rows: list[dict]) -> list[dict]:
                     "mean_success": (ab[1] + ba[1]) / total,
                 })
     return out
+
+
+def test2_success_pct(figure6_rows: list[dict]) -> dict[str, float]:
+    """Each agent's Test II success % from its Figure 6 rows (:func:`figure6_data`, or the rows
+    of a figure6.csv): every ordered pair has the same trials, so the mean over the pairs of
+    their mean success is the success over all the agent's trials."""
+    by_agent: dict[str, list[float]] = {}
+    for r in figure6_rows:
+        by_agent.setdefault(r["agent"], []).append(float(r["mean_success"]))
+    return {agent: 100.0 * sum(v) / len(v) for agent, v in by_agent.items()}
