@@ -1,0 +1,46 @@
+"""Is a run still improving when it stops? Its Test I agents' worst scene, by generation band:
+for each run's test1/test1.csv, every agent's success in its weakest colour scene, averaged
+(and the best) over the agents of each band of generations.
+
+    python experiments/test1_by_generation.py docs/results/worst-scene-late-more/worst-scene-late/seed-21?
+
+Test I takes a run's top 100 generations by best fitness, so a band holds only the agents of
+its generations that are among them (its count is printed). Prints one line per run.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from roadevo.analysis.tables import read_trials_csv, success_by_scene
+
+BANDS = ((0, 1000), (1000, 1500), (1500, 1800), (1800, 2000))
+"""Generation bands [start, end) of a 2000-generation run."""
+
+
+def worst_scene_by_band(rows: list[dict], bands=BANDS) -> list[tuple[tuple[int, int], int, float, float]]:
+    """Per band: (band, agents, mean and best of each agent's worst-scene success %)."""
+    agents = {r["agent"]: r["generation"] for r in rows}
+    worst = {a: min(success_by_scene(rows, a).values()) for a in agents}
+    out = []
+    for lo, hi in bands:
+        inside = [worst[a] for a, g in agents.items() if lo <= g < hi]
+        if inside:
+            out.append(((lo, hi), len(inside), sum(inside) / len(inside), max(inside)))
+    return out
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("runs", nargs="+", type=Path, help="run directories with test1/test1.csv")
+    a = ap.parse_args(argv)
+    for run in a.runs:
+        bands = worst_scene_by_band(read_trials_csv(run / "test1" / "test1.csv"))
+        print(f"{run.name}: " + "; ".join(f"[{lo}, {hi}) {n} agents, worst scene mean {m:.1f} %, best {b:.1f} %"
+                                          for (lo, hi), n, m, b in bands))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
