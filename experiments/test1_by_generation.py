@@ -15,8 +15,8 @@ from pathlib import Path
 
 from roadevo.analysis.tables import read_trials_csv, success_by_scene
 
-BANDS = ((0, 1000), (1000, 1500), (1500, 1800), (1800, 2000))
-"""Generation bands [start, end) of a 2000-generation run."""
+BANDS = ((0, 1000), (1000, 1500), (1500, 1800), (1800, 2000), (2000, 2500), (2500, 3000))
+"""Generation bands [start, end): the paper's 2000 generations, then a longer run's next 1000."""
 
 
 def worst_scene_by_band(rows: list[dict], bands=BANDS) -> list[tuple[tuple[int, int], int, float, float]]:
