@@ -10,6 +10,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from roadevo.controller import ctrnn
 
@@ -56,6 +57,34 @@ SMALL_RUN = {
     "run": {"checkpoint_seconds": 0.0},
 }
 """A run of a few seconds with every part of a real one (two scenes, elites, a checkpoint each generation)."""
+
+
+RECORDS_CPU_VENDOR = "GenuineIntel"
+"""docs/results was made on an Intel Xeon (docs/performance.md). Numba compiles for the host CPU
+and the C maths library picks its code by CPU features, so on another CPU a few results differ
+in the last bit (seen on an AMD EPYC: one recorded best fitness 3e-15 apart, one failed Test I
+trial of 225 one step longer). There the recorded-run tests check agreement to rounding; the
+bit-for-bit contracts on one machine (resume, workers, threads) are tested everywhere."""
+
+
+def on_records_cpu() -> bool:
+    """Whether this machine's CPU is of the vendor that made docs/results."""
+    try:
+        info = Path("/proc/cpuinfo").read_text()
+    except OSError:
+        return False
+    return f"vendor_id\t: {RECORDS_CPU_VENDOR}" in info
+
+
+def assert_same_records(run_rows: list[dict], recorded_rows: list[dict]) -> None:
+    """Generations' records equal to the bit on the records' CPU, to 1e-9 relative elsewhere."""
+    if on_records_cpu():
+        assert run_rows == recorded_rows
+        return
+    assert [r.keys() for r in run_rows] == [r.keys() for r in recorded_rows]
+    for mine, theirs in zip(run_rows, recorded_rows, strict=True):
+        for key, value in theirs.items():
+            assert float(mine[key]) == pytest.approx(float(value), rel=1e-9, abs=1e-9), (key, mine["generation"])
 
 
 def deterministic_columns(run_dir: Path) -> list[dict]:

@@ -5,7 +5,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from helpers import straight_driver_genome
+from helpers import on_records_cpu, straight_driver_genome
 from roadevo.config import ExperimentConfig, config_from_dict, config_to_toml
 from roadevo.errors import RunDirError, UsageError
 from roadevo.evaluation import postevaluation as pe
@@ -206,4 +206,9 @@ def test_recorded_test1_of_the_best_lab_agents_is_reproduced(run_dir, generation
     outcomes = pe.evaluate_agents([load_agent(run_dir, generation)], pe.test1_suite())
     assert [bool(r["success"]) for r in recorded] == outcomes.success[0].tolist()
     assert [r["tiles_reached"] for r in recorded] == outcomes.tiles_reached[0].tolist()
-    assert [r["steps"] for r in recorded] == outcomes.steps[0].tolist()
+    if on_records_cpu():
+        assert [r["steps"] for r in recorded] == outcomes.steps[0].tolist()
+    else:  # helpers.RECORDS_CPU_VENDOR: a failed trial may end one step apart elsewhere
+        steps = outcomes.steps[0].tolist()
+        assert all(r["steps"] == n for r, n in zip(recorded, steps) if r["success"])
+        assert all(abs(r["steps"] - n) <= 1 for r, n in zip(recorded, steps))
