@@ -94,9 +94,9 @@ def main(argv=None) -> None:
             raise SystemExit(f"{run}: no Test I: neither {own} nor rows of run {label} in any --test1 directory")
         trials = read_trials_csv(own) if own.exists() else shared[label]
         reading = next((name for name, folder in groups if folder in run.resolve().parents), None) or reading_of(run)
-        rows.append(run_outcome(reading, int(load_config(run / "config.toml").seed), run, trials)
-                    | {"test1_agents": len({t["agent"] for t in trials}), "test1_agents_meeting_rule": agents_meeting_the_rule(trials)})
-        rows[-1]["test2_success_pct"] = test2_of(run, rows[-1]["test1_agent"])
+        row = run_outcome(reading, int(load_config(run / "config.toml").seed), run, trials)
+        rows.append(row | {"test1_agents": len({t["agent"] for t in trials}), "test1_agents_meeting_rule": agents_meeting_the_rule(trials),
+                           "test2_success_pct": test2_of(run, row["test1_agent"])})
         trials_of.setdefault(reading, []).extend(trials)
     args.out.mkdir(parents=True, exist_ok=True)
     for reading, trials in trials_of.items():

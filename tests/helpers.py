@@ -10,7 +10,6 @@ import time
 from pathlib import Path
 
 import numpy as np
-import pytest
 
 from roadevo.controller import ctrnn
 
@@ -76,15 +75,19 @@ def on_records_cpu() -> bool:
     return f"vendor_id\t: {RECORDS_CPU_VENDOR}" in info
 
 
-def assert_same_records(run_rows: list[dict], recorded_rows: list[dict]) -> None:
-    """Generations' records equal to the bit on the records' CPU, to 1e-9 relative elsewhere."""
+def reproduces(actual, recorded) -> bool:
+    """Numbers (or arrays) equal to the bit on the records' CPU, to 1e-9 relative elsewhere."""
+    actual, recorded = np.asarray(actual, dtype=float), np.asarray(recorded, dtype=float)
     if on_records_cpu():
-        assert run_rows == recorded_rows
-        return
+        return actual.shape == recorded.shape and np.array_equal(actual, recorded)
+    return actual.shape == recorded.shape and np.allclose(actual, recorded, rtol=1e-9, atol=1e-9)
+
+
+def assert_same_records(run_rows: list[dict], recorded_rows: list[dict]) -> None:
+    """Generations' records that :func:`reproduces` the recorded ones, column by column."""
     assert [r.keys() for r in run_rows] == [r.keys() for r in recorded_rows]
-    for mine, theirs in zip(run_rows, recorded_rows, strict=True):
-        for key, value in theirs.items():
-            assert float(mine[key]) == pytest.approx(float(value), rel=1e-9, abs=1e-9), (key, mine["generation"])
+    for key in recorded_rows[0] if recorded_rows else ():
+        assert reproduces([r[key] for r in run_rows], [r[key] for r in recorded_rows]), key
 
 
 def deterministic_columns(run_dir: Path) -> list[dict]:

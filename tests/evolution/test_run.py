@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from helpers import SMALL_RUN as SMALL
-from helpers import assert_same_records, assert_same_run, deterministic_columns, kill_9_mid_run, on_records_cpu, roadevo_command
+from helpers import assert_same_records, assert_same_run, deterministic_columns, kill_9_mid_run, reproduces, roadevo_command
 from roadevo.config import ExperimentConfig, config_from_dict, load_config, replace
 from roadevo.evolution.run import draw_environments, evolve
 
@@ -112,10 +112,7 @@ def test_recorded_replication_run_is_reproduced_to_the_bit(generation):
     genome = np.load(RECORDED_RUN / "best_genomes.npy")[generation]
     engine = TrialEngine(draw_environments(cfg, generation), trial_settings(cfg), cfg.camera)
     fitness = engine.run(genome[None]).individual_fitness()[0]
-    if on_records_cpu():
-        assert fitness == float(row["best_fitness"]), (fitness, row["best_fitness"])
-    else:  # helpers.RECORDS_CPU_VENDOR says why
-        assert fitness == pytest.approx(float(row["best_fitness"]), rel=1e-9), (fitness, row["best_fitness"])
+    assert reproduces(fitness, float(row["best_fitness"])), (fitness, row["best_fitness"])  # helpers.RECORDS_CPU_VENDOR
 
 
 RECORDED_LAB_RUN = Path(__file__).resolve().parents[2] / "docs" / "results" / "screen" / "runs" / "lab" / "seed-101"
@@ -132,8 +129,7 @@ def test_recorded_lab_reading_run_is_reproduced_from_scratch(tmp_path):
     out = tmp_path / "lab"
     evolve(replace(cfg, generations=3), out)
     assert_same_records(deterministic_columns(out), deterministic_columns(RECORDED_LAB_RUN)[:3])
-    genomes, recorded = np.load(out / "best_genomes.npy"), np.load(RECORDED_LAB_RUN / "best_genomes.npy")[:3]
-    assert np.array_equal(genomes, recorded) if on_records_cpu() else np.allclose(genomes, recorded, rtol=1e-9, atol=0)
+    assert reproduces(np.load(out / "best_genomes.npy"), np.load(RECORDED_LAB_RUN / "best_genomes.npy")[:3])
 
 # --- run directories that defend themselves ----------------------------------------------------
 
