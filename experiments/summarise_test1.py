@@ -29,7 +29,7 @@ from pathlib import Path
 
 from roadevo.analysis.postevaluation_files import write_test1_tables
 from roadevo.analysis.postevaluation_files import FIGURE6_CSV
-from roadevo.analysis.tables import read_trials_csv, success_by_scene, summarise_agents, test2_success_pct
+from roadevo.analysis.tables import read_trials_csv, success_by_scene_per_agent, test2_success_pct
 from roadevo.campaigns.campaign import run_outcome
 from roadevo.config import load_config
 from roadevo.evaluation.agents import run_label
@@ -55,7 +55,7 @@ def reading_of(run: Path) -> str:
 
 def agents_meeting_the_rule(trials: list[dict]) -> int:
     """How many of the agents in these Test I rows succeed in at least 50 % of each scene's trials."""
-    return sum(solves_all_scenes(success_by_scene(trials, a.agent)) for a in summarise_agents(trials))
+    return sum(solves_all_scenes(by_scene) for by_scene in success_by_scene_per_agent(trials).values())
 
 
 def test2_of(run: Path, agent: str) -> float | str:

@@ -13,7 +13,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from roadevo.analysis.tables import read_trials_csv, success_by_scene
+from roadevo.analysis.tables import read_trials_csv, success_by_scene_per_agent
 
 BANDS = ((0, 1000), (1000, 1500), (1500, 1800), (1800, 2000), (2000, 2500), (2500, 3000))
 """Generation bands [start, end): the paper's 2000 generations, then a longer run's next 1000."""
@@ -22,7 +22,7 @@ BANDS = ((0, 1000), (1000, 1500), (1500, 1800), (1800, 2000), (2000, 2500), (250
 def worst_scene_by_band(rows: list[dict], bands=BANDS) -> list[tuple[tuple[int, int], int, float, float]]:
     """Per band: (band, agents, mean and best of each agent's worst-scene success %)."""
     agents = {r["agent"]: r["generation"] for r in rows}
-    worst = {a: min(success_by_scene(rows, a).values()) for a in agents}
+    worst = {a: min(by_scene.values()) for a, by_scene in success_by_scene_per_agent(rows).items()}
     out = []
     for lo, hi in bands:
         inside = [worst[a] for a, g in agents.items() if lo <= g < hi]

@@ -87,6 +87,15 @@ def test_best_agent_follows_table2_order_and_splits_by_scene(test1_csv):
     assert tables.best_agent([]) is None
 
 
+def test_success_by_scene_per_agent_is_every_agents_success_by_scene(test1_csv):
+    rows = tables.read_trials_csv(test1_csv)
+    per_agent = tables.success_by_scene_per_agent(rows)
+    assert list(per_agent) == list(dict.fromkeys(r["agent"] for r in rows))
+    assert per_agent == {agent: tables.success_by_scene(rows, agent) for agent in per_agent}
+    assert per_agent["2-10"] == {1: 50.0, 2: 100.0, 3: 0.0}
+    assert tables.success_by_scene(rows, "no-such-agent") == {} and tables.success_by_scene_per_agent([]) == {}
+
+
 def test_figure6_data_stacks_the_two_orderings():
     rows = []
     # agent a: grass road on sand ground 3 of 4, sand on grass 1 of 4; sand/asphalt3 only one way

@@ -127,12 +127,18 @@ def best_agent(rows: list[dict]) -> tuple[AgentSummary, dict[int, float]] | None
 
 def success_by_scene(rows: list[dict], agent: str) -> dict[int, float]:
     """One agent's success % per scene over its trial rows (keys: its rows' scenes, ascending)."""
-    mine = [r for r in rows if r["agent"] == agent]
-    per_scene = {}
-    for scene in sorted({int(r["scene"]) for r in mine}):
-        outcomes = [bool(r["success"]) for r in mine if int(r["scene"]) == scene]
-        per_scene[scene] = 100.0 * sum(outcomes) / len(outcomes)
-    return per_scene
+    return success_by_scene_per_agent([r for r in rows if r["agent"] == agent]).get(agent, {})
+
+
+def success_by_scene_per_agent(rows: list[dict]) -> dict[str, dict[int, float]]:
+    """Every agent's :func:`success_by_scene`, in one pass over the rows (agents in first-row order)."""
+    counts: dict[str, dict[int, list[int]]] = {}
+    for r in rows:
+        tally = counts.setdefault(r["agent"], {}).setdefault(int(r["scene"]), [0, 0])
+        tally[0] += bool(r["success"])
+        tally[1] += 1
+    return {agent: {scene: 100.0 * won / n for scene, (won, n) in sorted(by_scene.items())}
+            for agent, by_scene in counts.items()}
 
 
 def best_per_run(summaries: list[AgentSummary]) -> list[AgentSummary]:
