@@ -34,12 +34,11 @@ def read_rows(run: Path) -> list[dict]:
 def relative_differences(a: list[dict], b: list[dict], rtol: float) -> tuple[float, int | None]:
     """Over the generations both record: the largest relative difference of any statistic
     (|x - y| / max(1, |y|), so that values near 0 compare absolutely; ``best_index`` is no
-    statistic) and the first generation
-    where one exceeds ``rtol`` (None when none does)."""
+    statistic) and the first generation where one exceeds ``rtol`` (None when none does)."""
     largest, beyond = 0.0, None
     for g, (x, y) in enumerate(zip(a, b)):
-        worst = max((abs(float(x[k]) - float(y[k])) / max(1.0, abs(float(y[k]))) for k in x if k not in ("seconds", "generation", "best_index")),
-                    default=0.0)
+        statistics = [k for k in x if k not in ("seconds", "generation", "best_index")]
+        worst = max((abs(float(x[k]) - float(y[k])) / max(1.0, abs(float(y[k]))) for k in statistics), default=0.0)
         largest = max(largest, worst)
         if beyond is None and worst > rtol:
             beyond = g
