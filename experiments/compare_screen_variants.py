@@ -21,6 +21,9 @@ three scenes (McNemar's exact test) and the best Test I (the sign test).
     roadevo campaign experiments/test-like-screen.campaign.toml --out docs/results/test-like-screen --so-far
     python experiments/compare_screen_variants.py docs/results/reliable-screen/so-far/runs.csv \\
         docs/results/test-like-screen/so-far/runs.csv --baseline lab --out docs/results/screens-500
+
+A configuration run by two campaigns under one variant name is joined with ``--pool``, and
+``--seeds`` keeps a subset of the runs (to recompute a table written when a campaign held fewer).
 """
 
 from __future__ import annotations
@@ -38,20 +41,46 @@ from roadevo.evolution.rundir import GENERATIONS_FILE, read_generations
 from roadevo.optim.restarts import FLAT_STD
 
 
-def read_runs(paths: list[Path]) -> dict[str, list[dict]]:
-    """Runs by variant, in file order; a variant found in two files is refused (ambiguous)."""
+def read_runs(paths: list[Path], pool: bool = False, seeds: set[int] | None = None) -> dict[str, list[dict]]:
+    """Runs by variant, in file order. A variant found in two files is refused (two campaigns
+    may give one name to different configurations) unless ``pool``, where its runs are joined
+    and a seed found twice is refused instead. With ``seeds``, only those seeds' runs are read."""
     variants: dict[str, list[dict]] = {}
     seen: dict[str, Path] = {}
+    seen_runs: dict[tuple[str, str], Path] = {}
     for path in paths:
         with open(path, newline="") as f:
             rows = list(csv.DictReader(f))
         for row in rows:
             v = row["variant"]
-            if v in seen and seen[v] != path:
-                raise SystemExit(f"{path}: variant {v!r} is also in {seen[v]}: give each variant once")
+            if seeds is not None and int(row["seed"]) not in seeds:
+                continue
+            if not pool and v in seen and seen[v] != path:
+                raise SystemExit(f"{path}: variant {v!r} is also in {seen[v]}: give each variant once, "
+                                 "or --pool to join its runs")
+            if (v, row["seed"]) in seen_runs:
+                raise SystemExit(f"{path}: the run of variant {v!r} with seed {row['seed']} is also in "
+                                 f"{seen_runs[v, row['seed']]}: give each run once")
             seen[v] = path
+            seen_runs[v, row["seed"]] = path
             variants.setdefault(v, []).append(row)
     return variants
+
+
+def parse_seeds(text: str) -> set[int]:
+    """Seeds as written on the command line: numbers and inclusive ranges, comma-separated
+    (``201-210,213``)."""
+    seeds: set[int] = set()
+    for part in text.split(","):
+        lo, sep, hi = part.strip().partition("-")
+        try:
+            first, last = int(lo), int(hi) if sep else int(lo)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{part.strip()!r} is not a seed or a range of seeds such as 201-210") from None
+        if last < first:
+            raise argparse.ArgumentTypeError(f"{part.strip()!r}: the range ends before it starts")
+        seeds.update(range(first, last + 1))
+    return seeds
 
 
 def test1_pct(row: dict) -> float | None:
@@ -254,11 +283,16 @@ def main(argv=None) -> int:
     p.add_argument("runs_csv", type=Path, nargs="+", help="runs.csv of a campaign (or of its so-far/)")
     p.add_argument("--baseline", default="lab", help="the variant every other is compared with (default: lab)")
     p.add_argument("--out", type=Path, required=True, help="folder for variants.md, variants.csv, variants.png")
+    p.add_argument("--pool", action="store_true",
+                   help="join the runs of a variant found in several files (two campaigns of one configuration); "
+                        "without it such a variant is refused")
+    p.add_argument("--seeds", type=parse_seeds, metavar="SEEDS",
+                   help="only these seeds' runs, e.g. 211-220 or 201,203,211-220 (default: every run)")
     a = p.parse_args(argv)
     for path in a.runs_csv:
         if not path.exists():
             raise SystemExit(f"{path}: no such runs.csv")
-    variants = read_runs(a.runs_csv)
+    variants = read_runs(a.runs_csv, pool=a.pool, seeds=a.seeds)
     rows = compare(variants, a.baseline)
     a.out.mkdir(parents=True, exist_ok=True)
     columns = list(dict.fromkeys(k for r in rows for k in r))

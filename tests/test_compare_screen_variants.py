@@ -38,10 +38,39 @@ def test_a_variant_in_two_files_or_a_missing_baseline_is_refused(tmp_path):
     script = load_experiment("compare_screen_variants")
     a = write_runs(tmp_path / "a.csv", [("lab", 1, 0, 0, 1.0, 0)])
     b = write_runs(tmp_path / "b.csv", [("lab", 2, 0, 0, 1.0, 0)])
-    with pytest.raises(SystemExit, match="variant 'lab' is also in"):
+    with pytest.raises(SystemExit, match="variant 'lab' is also in .*or --pool"):
         script.main([str(a), str(b), "--out", str(tmp_path / "out")])
     with pytest.raises(SystemExit, match="no runs of the baseline variant 'grey'"):
         script.main([str(a), "--baseline", "grey", "--out", str(tmp_path / "out")])
+
+
+def test_pool_joins_a_variant_of_two_files_and_refuses_a_seed_given_twice(tmp_path):
+    script = load_experiment("compare_screen_variants")
+    a = write_runs(tmp_path / "a.csv", [("lab", 1, 0, 0, 1.0, 0), ("lab", 2, 1, 1, 60.0, 1)])
+    b = write_runs(tmp_path / "b.csv", [("lab", 3, 1, 1, 70.0, 1)])
+    assert script.main([str(a), str(b), "--pool", "--out", str(tmp_path / "out")]) == 0
+    lab = next(csv.DictReader(open(tmp_path / "out" / "variants.csv")))
+    assert (lab["runs"], lab["solved"], lab["seeds"]) == ("3", "2", "1 2 3")
+    again = write_runs(tmp_path / "again.csv", [("lab", 2, 0, 0, 5.0, 0)])
+    with pytest.raises(SystemExit, match="again.csv: the run of variant 'lab' with seed 2 is also in .*a.csv"):
+        script.main([str(a), str(again), "--pool", "--out", str(tmp_path / "out")])
+
+
+def test_seeds_keep_a_subset_of_the_runs(tmp_path, capsys):
+    script = load_experiment("compare_screen_variants")
+    a = write_runs(tmp_path / "a.csv", [("lab", s, 1, 0, float(s), 0) for s in (1, 2, 3, 7)]
+                   + [("long", s, 1, 1, 50.0 + s, 1) for s in (1, 2, 3, 7)])
+    assert script.main([str(a), "--seeds", "1-2,7", "--out", str(tmp_path / "out")]) == 0
+    rows = {r["variant"]: r for r in csv.DictReader(open(tmp_path / "out" / "variants.csv"))}
+    assert rows["lab"]["seeds"] == "1 2 7" and rows["long"]["seeds"] == "1 2 7"
+    assert float(rows["long"]["test1_median"]) == 52.0
+    pairs = next(csv.DictReader(open(tmp_path / "out" / "paired.csv")))
+    assert (pairs["pairs"], pairs["only_variant_solves"], pairs["test1_higher"]) == ("3", "3", "3")
+    assert script.parse_seeds("201-203, 210") == {201, 202, 203, 210}
+    for bad, message in [("20a", "'20a' is not a seed"), ("210-201", "'210-201': the range ends before it starts")]:
+        with pytest.raises(SystemExit):
+            script.main([str(a), "--seeds", bad, "--out", str(tmp_path / "out")])
+        assert message in capsys.readouterr().err
 
 
 def test_flat_generations_count_the_generations_whose_population_scores_alike(tmp_path):
