@@ -1,0 +1,50 @@
+"""The README and docs/*.md point only at files the repository holds.
+
+Results are committed the small way (.gitignore leaves most per-run figures in the working
+tree where they were made), so a figure or table a page shows can exist on the machine that
+wrote the page and be missing from every clone. CI runs on a clean clone, where this fails.
+"""
+
+import re
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+
+# [text](target) and ![alt](target), without the URLs and in-page anchors
+LINK = re.compile(r"\]\(([^)\s]+)\)")
+# `docs/...`-style paths written in code spans
+CODE_PATH = re.compile(r"`((?:docs|experiments|benchmarks|src|tests)/[^`\s]+)`")
+# a command's variables and globs, and placeholders such as seed-S or CONFIGURATION
+NOT_A_PATH = re.compile(r"[$*{<…\[]|(^|/)[A-Z_]+(/|$)|-[A-Z](/|$)")
+
+
+def links(page: Path) -> list[str]:
+    return [t for t in LINK.findall(page.read_text()) if not re.match(r"[a-z]+:", t) and not t.startswith("#")]
+
+
+def code_paths(page: Path) -> list[str]:
+    return [t.split(":")[0].rstrip(".,") for t in CODE_PATH.findall(page.read_text()) if not NOT_A_PATH.search(t)]
+
+
+@pytest.mark.parametrize("page", PAGES, ids=lambda p: p.relative_to(ROOT).as_posix())
+def test_every_link_and_image_points_at_a_file_of_the_repository(page):
+    missing = [t for t in links(page) if not (page.parent / t.split("#")[0]).exists()]
+    assert not missing, f"{page.relative_to(ROOT)} links to files the repository lacks: {missing}"
+
+
+@pytest.mark.parametrize("page", PAGES, ids=lambda p: p.relative_to(ROOT).as_posix())
+def test_every_repository_path_in_code_exists(page):
+    missing = [t for t in code_paths(page) if not (ROOT / t).exists()]
+    assert not missing, f"{page.relative_to(ROOT)} names paths the repository lacks: {missing}"
+
+
+def test_the_checks_see_links_paths_and_placeholders(tmp_path):
+    page = tmp_path / "page.md"
+    page.write_text("![a figure](results/x.png) [a page](other.md#part) [web](https://example.org) [here](#top)\n"
+                    "`docs/results/a/table.md` `docs/results/$T/x.md` `docs/results/lab/seed-S` "
+                    "`experiments/run.py:main` `docs/results/CONFIGURATION/`\n")
+    assert links(page) == ["results/x.png", "other.md#part"]
+    assert code_paths(page) == ["docs/results/a/table.md", "experiments/run.py"]
