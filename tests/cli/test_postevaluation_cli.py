@@ -72,6 +72,7 @@ def test_test1_writes_trials_table2_and_figure4(test1_out):
     _png(test1_out / "figure4.png")
     settings = json.loads((test1_out / "postevaluation.json").read_text())
     assert settings["test"] == "I" and settings["trials_per_agent"] == 225 and settings["sensor_preset"] is None
+    assert isinstance(settings["seconds"], float) and settings["seconds"] > 0
     assert sorted(a["label"] for a in settings["agents"]) == ["3-0", "3-1"] and settings["top"] == 2
 
 
@@ -87,6 +88,7 @@ def test_test2_writes_trials_and_figure6(test2_out):
     settings = json.loads((test2_out / "postevaluation.json").read_text())
     assert settings["test"] == "II" and settings["sensor_preset"] == "precise"  # Test II's default
     assert settings["trials_per_agent"] == 30 and settings["roads_per_pair"] == 1
+    assert isinstance(settings["seconds"], float) and settings["seconds"] > 0
     assert settings["agents"][1] == {"label": "chosen", "run": None, "generation": None}
 
 

@@ -5,6 +5,7 @@ and, last, ``postevaluation.json`` saying what made them."""
 from __future__ import annotations
 
 import json
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -24,10 +25,13 @@ POSTEVALUATION_JSON = "postevaluation.json"
 """Written last by each test: what made its results; its presence means the test is complete."""
 
 
-def write_settings(out: Path, test: str, agents: list[Agent], n_trials: int, sensor_preset: str | None, **extra) -> Path:
+def write_settings(out: Path, test: str, agents: list[Agent], n_trials: int, sensor_preset: str | None, seconds: float,
+                   **extra) -> Path:
     """``postevaluation.json`` beside a test's results: what made them (version, agents, trials,
-    sensor preset: a name, or null for each run's own)."""
+    sensor preset: a name, or null for each run's own) and the wall-clock ``seconds`` the test
+    took (on a shared machine: its cost there, not a speed)."""
     info = {"test": test, "roadevo_version": __version__, "trials_per_agent": n_trials, "sensor_preset": sensor_preset,
+            "seconds": round(seconds, 2),
             "agents": [{"label": a.label, "run": str(a.run_dir) if a.run_dir is not None else None, "generation": a.generation} for a in agents],
             **extra}
     path = out / POSTEVALUATION_JSON
@@ -56,6 +60,7 @@ class Test1Files:
 def run_test1(run_dirs: list[str | Path], top: int = 100, out: str | Path = "test1", sensor_preset: str | None = None,
               quiet: bool = False) -> Test1Files:
     """Test I of the ``top`` agents of each run: test1.csv, Table 2 (Markdown + CSV), Figure 4 (PNG + CSV)."""
+    started = time.perf_counter()
     agents = [a for d in run_dirs for a in select_test1_agents(d, top)]
     check_unique_labels(agents)
     out = _prepare_out(out)
@@ -64,7 +69,7 @@ def run_test1(run_dirs: list[str | Path], top: int = 100, out: str | Path = "tes
     rows = trial_rows(agents, trials, outcomes)
     files = write_test1_tables(rows, out)
     tables.write_dicts(files.trials_csv, rows, TEST1_COLUMNS)
-    write_settings(out, "I", agents, len(trials), sensor_preset, top=top)
+    write_settings(out, "I", agents, len(trials), sensor_preset, seconds=time.perf_counter() - started, top=top)
     return files
 
 
@@ -92,6 +97,7 @@ def run_test2(agent_specs: list[str], n_roads: int = TEST2_ROADS, out: str | Pat
               sensor_preset: str | None = TEST2_SENSOR_PRESET, quiet: bool = False) -> Test2Files:
     """Test II of each agent: test2.csv and Figure 6 (PNG + CSV). ``sensor_preset``: None for
     each run's own; by default :data:`TEST2_SENSOR_PRESET`."""
+    started = time.perf_counter()
     trials = test2_suite(n_roads)
     agents = [parse_agent_spec(s) for s in agent_specs]
     check_unique_labels(agents)
@@ -103,5 +109,5 @@ def run_test2(agent_specs: list[str], n_roads: int = TEST2_ROADS, out: str | Pat
     fig6 = tables.figure6_data(rows)
     tables.write_dicts(files.figure6_csv, fig6)
     figures.figure6(fig6, files.figure6_png)
-    write_settings(out, "II", agents, len(trials), sensor_preset, roads_per_pair=n_roads)
+    write_settings(out, "II", agents, len(trials), sensor_preset, seconds=time.perf_counter() - started, roads_per_pair=n_roads)
     return files

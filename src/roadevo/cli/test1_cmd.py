@@ -24,7 +24,7 @@ Outputs in --out:
   table2.md/.csv  the top ten agents: Run-Gen., Success %, Mean distance, Std. dev.
                 (mean and population std of the % of tiles traversed over FAILED trials)
   figure4.png/.csv  success of the best agent of each run by scene, road shape, heading
-  postevaluation.json  what made them: version, agents, trials, sensor preset
+  postevaluation.json  what made them: version, agents, trials, sensor preset; its seconds
 
 examples:
   roadevo test1 runs/seed-2 runs/seed-6 --out results/test1

@@ -25,7 +25,7 @@ Outputs in --out:
   figure6.png/.csv  per texture pair and agent a bar labelled AGENT/A/B: its dark part is the
                     success with A as road on B as ground, its light part the reverse, each
                     as a share of the pair's 2 x ROADS trials
-  postevaluation.json  what made them: version, agents, trials, sensor preset
+  postevaluation.json  what made them: version, agents, trials, sensor preset; its seconds
 
 examples:
   roadevo test2 runs/seed-2:1834 runs/seed-6:1802 --out results/test2
