@@ -192,7 +192,8 @@ def test_the_longer_worst_scene_late_campaigns_differ_from_their_config_only_in_
 
     one_run = load_config(READINGS.parent / "worst-scene-late.toml")
     for spec_name, variant, generations in [("worst-scene-late-more.campaign.toml", "worst-scene-late", 2000),
-                                            ("worst-scene-late-3000.campaign.toml", "worst-scene-late-3000", 3000)]:
+                                            ("worst-scene-late-3000.campaign.toml", "worst-scene-late-3000", 3000),
+                                            ("worst-scene-late-4000.campaign.toml", "worst-scene-late-4000", 4000)]:
         spec = load_spec(READINGS.parent / spec_name)
         for seed in spec.seeds:
             assert spec.run_config(variant, seed) == dataclasses.replace(one_run, seed=seed, generations=generations)
