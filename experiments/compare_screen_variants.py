@@ -7,7 +7,8 @@ exact p), the runs that solve all three scenes, the median number of flat genera
 (fitness standard deviation < 0.5: the whole population scores alike; variants.csv also has
 their range, the first flat generation and the highest best fitness), and the evolution's
 hours: a run's median, and all runs' hours over the runs that solve all three scenes (the
-cost of one solving run). Every variant is compared with the same
+cost of one solving run), and the median hours of a run's Test I and II (where their
+postevaluation.json record them). Every variant is compared with the same
 baseline, so the p-values are many comparisons: read them as a ranking for what to promote to
 full runs, not as results. Writes OUT/variants.md, OUT/variants.csv and OUT/variants.png (each
 run's best Test I, a dot per run), and OUT/road_types.md / .csv: per variant, the mean over its
@@ -30,12 +31,14 @@ from __future__ import annotations
 
 import argparse
 import csv
+import json
 import statistics
 from pathlib import Path
 
 import numpy as np
 
-from roadevo.analysis.postevaluation_files import FIGURE4_CSV
+from roadevo.analysis.postevaluation_files import FIGURE4_CSV, POSTEVALUATION_JSON
+from roadevo.campaigns.post_steps import TEST1_DIR, TEST2_DIR
 from roadevo.evaluation.outcomes import fisher_exact_test, format_p_value, rank_sum_test, sign_test, wilson_interval
 from roadevo.evolution.rundir import GENERATIONS_FILE, read_generations
 from roadevo.optim.restarts import FLAT_STD
@@ -114,6 +117,20 @@ def evolution_hours(row: dict) -> float | None:
     return sum(r["seconds"] for r in read_generations(run_dir)) / 3600
 
 
+def test_hours(row: dict) -> float | None:
+    """The wall-clock hours of the run's Test I and Test II together, as their
+    ``postevaluation.json`` record them (None where either is missing or, made before roadevo
+    recorded it, has no ``seconds``)."""
+    run_dir = Path(row.get("run_dir") or "")
+    seconds = []
+    for test in (TEST1_DIR, TEST2_DIR):
+        path = run_dir / test / POSTEVALUATION_JSON
+        if not row.get("run_dir") or not path.exists():
+            return None
+        seconds.append(json.loads(path.read_text()).get("seconds"))
+    return None if None in seconds else sum(seconds) / 3600
+
+
 def count(rows: list[dict], column: str) -> int:
     return sum(int(r[column]) for r in rows if r[column] != "")
 
@@ -133,6 +150,7 @@ def compare(variants: dict[str, list[dict]], baseline: str) -> list[dict]:
         flat = [len(x) for x in flat_numbers]
         first_flat = [x[0] for x in flat_numbers if x]
         hours = [x for x in map(evolution_hours, rows) if x is not None]
+        tests = [x for x in map(test_hours, rows) if x is not None]
         row = {"variant": name, "runs": n, "escaped": esc, "followers": fol, "tested": len(t1), "solved": solved,
                "test1_median": statistics.median(t1) if t1 else float("nan"), "test1_max": max(t1) if t1 else float("nan"),
                "flat_generations_median": statistics.median(flat) if flat else float("nan"),
@@ -145,6 +163,7 @@ def compare(variants: dict[str, list[dict]], baseline: str) -> list[dict]:
                "evolution_hours_median": statistics.median(hours) if hours else float("nan"),
                # every run's hours, failures included, over the runs that solve all three scenes
                "evolution_hours_per_solving_run": sum(hours) / solved if hours and solved and len(hours) == n else float("nan"),
+               "test_hours_median": statistics.median(tests) if tests else float("nan"),
                "seeds": " ".join(r["seed"] for r in rows)}
         lo, hi = wilson_interval(solved, len(t1))
         row.update({"solved_lo": 100 * lo, "solved_hi": 100 * hi})
@@ -199,8 +218,8 @@ def markdown(rows: list[dict], baseline: str) -> str:
     pv = lambda v, d: f(v, d) if v is None or v != v else format_p_value(v, d)  # noqa: E731
     lines = [f"| variant | runs | escaped (vs {baseline}: Fisher p) | road followers (p) | solve all three scenes [95 %] | "
              f"runs' best Test I: median, max, % | vs {baseline}: U/n1n2, p | flat generations (median) | "
-             f"evolution hours: a run (median), per solving run |",
-             "|---|---:|---|---|---|---|---|---:|---|"]
+             f"evolution hours: a run (median), per solving run | Test I + II hours (median) |",
+             "|---|---:|---|---|---|---|---|---:|---|---:|"]
     for r in rows:
         vs = r["variant"] == baseline
         esc_p = "" if vs else f" (p = {pv(r['escaped_p'], 2)})"
@@ -209,7 +228,8 @@ def markdown(rows: list[dict], baseline: str) -> str:
         lines.append(f"| {r['variant']} | {r['runs']} | {r['escaped']} of {r['runs']}{esc_p} | {r['followers']} of {r['runs']}{fol_p} | "
                      f"{r['solved']} of {r['tested']} [{f(r['solved_lo'], 0)}–{f(r['solved_hi'], 0)} %] | "
                      f"{f(r['test1_median'])}, {f(r['test1_max'])} | {t1_vs} | {f(r['flat_generations_median'], 0)} | "
-                     f"{f(r['evolution_hours_median'], 2)}, {f(r['evolution_hours_per_solving_run'], 2)} |")
+                     f"{f(r['evolution_hours_median'], 2)}, {f(r['evolution_hours_per_solving_run'], 2)} | "
+                     f"{f(r['test_hours_median'], 2)} |")
     return "\n".join(lines) + "\n"
 
 

@@ -1,6 +1,7 @@
 """experiments/compare_screen_variants.py on hand-made runs.csv files."""
 
 import csv
+import json
 from pathlib import Path
 
 import pytest
@@ -122,14 +123,29 @@ def test_evolution_hours_a_run_and_per_solving_run(tmp_path):
     assert got["evolution_hours_median"] == 2.0 and got["evolution_hours_per_solving_run"] == 5.0
     unsolved = script.compare({"v": [dict(r, solves_all_scenes="0") for r in rows]}, "v")[0]
     assert unsolved["evolution_hours_per_solving_run"] != unsolved["evolution_hours_per_solving_run"]  # NaN: none solved
-    assert "| 2.00, 5.00 |" in script.markdown([got], "v")
+    assert "| 2.00, 5.00 | — |" in script.markdown([got], "v")  # no Test I or II recorded
+
+
+def test_test_hours_add_test_i_and_ii_as_recorded(tmp_path):
+    script = load_experiment("compare_screen_variants")
+
+    def run(name: str, seconds: dict[str, float | None]) -> dict:
+        for test, s in seconds.items():
+            (tmp_path / name / test).mkdir(parents=True)
+            (tmp_path / name / test / "postevaluation.json").write_text(json.dumps({"test": test} | ({} if s is None else {"seconds": s})))
+        return {"run_dir": str(tmp_path / name)}
+
+    assert script.test_hours(run("both", {"test1": 3000.0, "test2": 600.0})) == 1.0
+    assert script.test_hours(run("old", {"test1": None, "test2": 600.0})) is None  # made before seconds were recorded
+    assert script.test_hours(run("untested", {"test1": 60.0})) is None
+    assert script.test_hours({"run_dir": ""}) is None
 
 
 def test_p_values_too_small_for_their_digits_are_written_in_full():
     script = load_experiment("compare_screen_variants")
     row = {"variant": "v", "runs": 10, "escaped": 9, "followers": 8, "tested": 10, "solved": 7, "solved_lo": 40.0,
            "solved_hi": 90.0, "test1_median": 70.0, "test1_max": 75.0, "flat_generations_median": 0,
-           "evolution_hours_median": 0.5, "evolution_hours_per_solving_run": 0.7,
+           "evolution_hours_median": 0.5, "evolution_hours_per_solving_run": 0.7, "test_hours_median": 0.1,
            "escaped_p": 0.0004, "followers_p": 0.05, "test1_u": 0.99, "test1_p": 0.0123}
     line = script.markdown([row], "lab").splitlines()[-1]
     assert "9 of 10 (p = 4.0e-04)" in line and "8 of 10 (p = 0.05)" in line and "0.99, p = 0.012" in line
