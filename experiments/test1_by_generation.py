@@ -15,16 +15,28 @@ from pathlib import Path
 
 from roadevo.analysis.tables import read_trials_csv, success_by_scene_per_agent
 
-BANDS = ((0, 1000), (1000, 1500), (1500, 1800), (1800, 2000), (2000, 2500), (2500, 3000))
-"""Generation bands [start, end): the paper's 2000 generations, then a longer run's next 1000."""
+PAPER_BANDS = ((0, 1000), (1000, 1500), (1500, 1800), (1800, 2000))
+"""Generation bands [start, end) over the paper's 2000 generations, finer toward its end."""
+LONGER_BAND = 500
+"""The width of the bands after generation 2000, as far as a longer run goes."""
 
 
-def worst_scene_by_band(rows: list[dict], bands=BANDS) -> list[tuple[tuple[int, int], int, float, float]]:
-    """Per band: (band, agents, mean and best of each agent's worst-scene success %)."""
+def bands_to(last_generation: int) -> list[tuple[int, int]]:
+    """The bands that hold every generation up to ``last_generation``: :data:`PAPER_BANDS`,
+    then :data:`LONGER_BAND`-wide ones."""
+    bands = list(PAPER_BANDS)
+    while bands[-1][1] <= last_generation:
+        bands.append((bands[-1][1], bands[-1][1] + LONGER_BAND))
+    return bands
+
+
+def worst_scene_by_band(rows: list[dict], bands=None) -> list[tuple[tuple[int, int], int, float, float]]:
+    """Per band (by default :func:`bands_to` the last agent's generation): (band, agents, mean
+    and best of each agent's worst-scene success %)."""
     agents = {r["agent"]: r["generation"] for r in rows}
     worst = {a: min(by_scene.values()) for a, by_scene in success_by_scene_per_agent(rows).items()}
     out = []
-    for lo, hi in bands:
+    for lo, hi in bands or bands_to(max(agents.values())):
         inside = [worst[a] for a, g in agents.items() if lo <= g < hi]
         if inside:
             out.append(((lo, hi), len(inside), sum(inside) / len(inside), max(inside)))

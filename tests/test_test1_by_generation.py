@@ -17,3 +17,12 @@ def test_each_band_averages_its_agents_worst_scene():
     assert [b[0] for b in bands] == [(0, 1000), (1000, 1500)]  # empty bands are left out
     assert bands[0][1:] == (1, 25.0, 25.0)
     assert bands[1][1] == 2 and bands[1][2] == pytest.approx(75.0) and bands[1][3] == 100.0
+
+
+def test_the_bands_reach_the_last_agent_of_a_longer_run():
+    script = load_experiment("test1_by_generation")
+    assert script.bands_to(1999) == [(0, 1000), (1000, 1500), (1500, 1800), (1800, 2000)]
+    assert script.bands_to(3999)[-3:] == [(2500, 3000), (3000, 3500), (3500, 4000)]
+    rows = [{"agent": f"1-{g}", "run": 1, "generation": g, "scene": scene, "success": 1, "tiles_traversed_pct": 100.0}
+            for g in (1500, 3999) for scene in (1, 2, 3)]
+    assert [b[0] for b in script.worst_scene_by_band(rows)] == [(1500, 1800), (3500, 4000)]
