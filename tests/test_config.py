@@ -187,6 +187,13 @@ def test_the_worst_scene_late_config_is_the_campaign_run_and_sharp_roads_but_for
     assert dataclasses.replace(one_run, fitness=sharp.fitness) == sharp
 
 
+def test_the_reliable_config_is_worst_scene_late_at_4000_generations():
+    reliable = load_config(READINGS.parent / "reliable.toml")
+    one_run = load_config(READINGS.parent / "worst-scene-late.toml")
+    assert reliable.generations == 4000 and one_run.generations == 2000
+    assert reliable == dataclasses.replace(one_run, generations=4000)
+
+
 def test_the_longer_worst_scene_late_campaigns_differ_from_their_config_only_in_generations():
     from roadevo.campaigns.campaign import load_spec
 
