@@ -194,6 +194,15 @@ def test_the_reliable_config_is_worst_scene_late_at_4000_generations():
     assert reliable == dataclasses.replace(one_run, generations=4000)
 
 
+def test_the_reliable_confirmation_campaign_runs_the_reliable_config_on_seeds_that_did_not_choose_it():
+    one_run = _one_run_config_of_campaign("reliable.toml", "reliable-confirm.campaign.toml", "reliable")
+    from roadevo.campaigns.campaign import load_spec
+
+    chose_the_length = set(load_spec(READINGS.parent / "worst-scene-late-4000.campaign.toml").seeds)
+    confirming = load_spec(READINGS.parent / "reliable-confirm.campaign.toml").seeds
+    assert one_run.generations == 4000 and len(confirming) == 10 and not chose_the_length & set(confirming)
+
+
 def test_the_longer_worst_scene_late_campaigns_differ_from_their_config_only_in_generations():
     from roadevo.campaigns.campaign import load_spec
 
