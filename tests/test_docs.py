@@ -48,3 +48,30 @@ def test_the_checks_see_links_paths_and_placeholders(tmp_path):
                     "`experiments/run.py:main` `docs/results/CONFIGURATION/`\n")
     assert links(page) == ["results/x.png", "other.md#part"]
     assert code_paths(page) == ["docs/results/a/table.md", "experiments/run.py"]
+
+
+# paths written plainly in --help text, which argparse wraps at spaces, never inside a path
+HELP_PATH = re.compile(r"(?<![\w/.-])((?:docs|experiments|benchmarks)/[\w./-]*\w)")
+
+
+def help_paths(text: str) -> list[str]:
+    return [t for t in HELP_PATH.findall(text) if not NOT_A_PATH.search(t)]
+
+
+def test_every_repository_path_in_the_command_line_help_exists():
+    import argparse
+
+    from roadevo.cli.main import build_parser
+
+    parser = build_parser()
+    commands = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction)).choices
+    texts = {"roadevo": parser.format_help(), **{f"roadevo {name}": p.format_help() for name, p in commands.items()}}
+    named = {t for text in texts.values() for t in help_paths(text)}
+    assert "experiments/reliable.toml" in named and "docs/readings.md" in named
+    missing = {cmd: [t for t in help_paths(text) if not (ROOT / t).exists()] for cmd, text in texts.items()}
+    assert not any(missing.values()), f"--help names paths the repository lacks: { {c: m for c, m in missing.items() if m} }"
+
+
+def test_the_help_check_sees_paths_and_not_urls():
+    assert help_paths("see docs/results.md, or --config experiments/readings/first.toml. "
+                      "https://x.org/docs/a.md runs/docs/x") == ["docs/results.md", "experiments/readings/first.toml"]

@@ -32,7 +32,7 @@ examples:
   roadevo render --scene 2 --road-seed 3 --pose 1.0,0.2,10 --out view.png --grid-json grid.json
   roadevo render --road-texture sand --ground-texture grass --road road.json --out view.png
   roadevo render --scene 1 --road-seed 3 --top-down --annotate --pose=-0.5,0,15 --out map.png
-  roadevo render --road-seed 3 --gallery docs/gallery
+  roadevo render --road-seed 3 --gallery gallery
 """
 
 
