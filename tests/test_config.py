@@ -100,6 +100,16 @@ def test_every_reading_file_writes_out_every_reading_option():
     assert dataclasses.replace(heading_0, environments=dataclasses.replace(heading_0.environments, start_heading_deg=30.0)) == lab
 
 
+def test_the_lab_step_reading_is_the_lab_reading_at_a_0_1_s_step_over_the_same_36_s():
+    lab, fine = load_config(READINGS / "lab.toml"), load_config(READINGS / "lab-step-0.1.toml")
+    assert fine.robot.step_s == 0.1 and lab.robot.step_s == 0.2
+    assert fine.trial.max_steps * fine.robot.step_s == lab.trial.max_steps * lab.robot.step_s == 36.0
+    assert fine.fitness.normaliser_steps == fine.trial.max_steps == 360
+    assert fine.genes.tau == (0.1, lab.genes.tau[1])  # the lab's whole 10^(-1 + 1.8 gene)
+    assert dataclasses.replace(fine, robot=lab.robot, trial=lab.trial, fitness=lab.fitness,
+                               genes=dataclasses.replace(fine.genes, tau=lab.genes.tau)) == lab
+
+
 def test_legacy_and_per_layer_keys_together_are_refused():
     with pytest.raises(ConfigError, match="'genes.weight'.*'genes.weight_input'"):
         config_from_dict({"genes": {"weight": [-1.0, 1.0], "weight_input": [-8.0, 8.0]}}, "x.toml")

@@ -111,6 +111,14 @@ def test_postevaluation_settings_keep_the_runs_perception():
     assert pe.postevaluation_settings(cfg, sensor_preset="precise").sensor_preset == "precise"
 
 
+def test_postevaluation_trials_last_200_seconds_whatever_the_control_step():
+    paper = pe.postevaluation_settings(ExperimentConfig())
+    fine = pe.postevaluation_settings(config_from_dict({"robot": {"step_s": 0.1}, "genes": {"tau": [0.1, 6.3]}}))
+    assert (paper.max_steps, fine.max_steps) == (1000, 2000)
+    assert paper.max_steps * 0.2 == fine.max_steps * 0.1 == pe.POSTEVAL_SECONDS
+    assert pe.postevaluation_steps(0.25) == 800
+
+
 def test_evaluate_agents_uses_each_runs_perception(tmp_path):
     # random genomes whose wheels depend on what they see, from two runs that differ only in
     # perception: each run's agents must get exactly the results of that perception

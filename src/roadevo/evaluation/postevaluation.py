@@ -32,6 +32,7 @@ from roadevo.evaluation.agents import Agent, load_agent, run_config, run_label, 
 from roadevo.evolution.run import trial_settings
 from roadevo.evolution.rundir import (BEST_GENOMES_FILE, CONFIG_FILE, best_genome_of, load_best_genomes, read_generations,
                                       require_run_dir)
+from roadevo.robot.kinematics import RobotParams
 from roadevo.scene.road import Road, bend_road, random_road, straight_road
 from roadevo.scene.scenes import colour_scene, texture_scene
 from roadevo.scene.texture import TEXTURE_NAMES
@@ -44,9 +45,19 @@ DEFAULT_SUITE_SEED = 2013
 _SUITE_TAG = 0x7E57
 """First word of the suites' spawn keys (see above)."""
 
-POSTEVAL_MAX_STEPS = 1000
-"""Steps of 0.2 s per post-evaluation trial: 200 s, enough to drive the 28 m road at 47 % of
-S_max (the paper does not give the length; 180 steps would end before the road does)."""
+POSTEVAL_SECONDS = 200.0
+"""Length of a post-evaluation trial: enough to drive the 28 m road at 47 % of S_max (the
+paper does not give the length; evolution's 36 s would end before the road does)."""
+
+
+def postevaluation_steps(step_s: float) -> int:
+    """Control steps of ``step_s`` seconds in a post-evaluation trial of :data:`POSTEVAL_SECONDS`."""
+    return int(round(POSTEVAL_SECONDS / step_s))
+
+
+POSTEVAL_MAX_STEPS = postevaluation_steps(RobotParams().step_s)
+"""Steps per post-evaluation trial at the paper's ΔT = 0.2 s (1000); a run with another control
+step gets its own count, the same 200 s (:func:`postevaluation_settings`)."""
 
 TEST1_TILES = 28
 """Tiles of a Test I road: 27 spacings of 1.05 m = 28.35 m, the paper's "28 m"."""
@@ -192,7 +203,7 @@ docs/performance.md). Test I keeps each run's own preset: its scenes are the col
 def postevaluation_settings(cfg: ExperimentConfig, sensor_preset: str | None = None) -> TrialSettings:
     """The run's trial settings (perception, robot, genes, sensor) made into post-evaluation
     trials: longer, and ending at the penultimate tile."""
-    s = dc_replace(trial_settings(cfg), max_steps=POSTEVAL_MAX_STEPS, stop_at_penultimate=True)
+    s = dc_replace(trial_settings(cfg), max_steps=postevaluation_steps(cfg.robot.step_s), stop_at_penultimate=True)
     return s if sensor_preset is None else dc_replace(s, sensor_preset=sensor_preset)
 
 
