@@ -14,7 +14,8 @@ constant bends of 20, 30, 40 degrees per tile (one starting left, one right; the
 reverses once the turn since the last reversal reaches 110 degrees) and one straight road;
 each in the 3 colour scenes, from 5 start
 headings (-45, -22.5, 0, 22.5, 45 degrees from the first tile) = 225 trials, the same for every
-agent (fixed seed, disjoint from evolution's). A trial lasts up to 1000 steps (200 s) and
+agent (fixed seed, disjoint from evolution's). A trial lasts up to 200 s (1000 steps of
+the paper's 0.2 s; a run with another control step keeps the 200 s) and
 succeeds when the robot reaches the penultimate tile. Each agent is run with its run's
 settings from config.toml (perception included: a 'grey' or 'fixed' run is tested as such).
 

@@ -15,7 +15,7 @@ Trials: each of the 30 ordered (road, ground) pairs of the six textures G (grass
 B (blue asphalt), T1, T2, T3 (asphalt 1-3) on ROADS evolution-style roads (20 tiles, turns
 within ±20 degrees, first bend alternating left and right; fixed seed), start heading 0:
 30 x 75 = 2250 trials per agent by default. No channel is replaced by noise. A trial lasts
-up to 1000 steps and succeeds when the robot reaches the penultimate tile. Run agents use
+up to 200 s (1000 steps of 0.2 s) and succeeds when the robot reaches the penultimate tile. Run agents use
 their run's settings from config.toml; genome files the default settings. The fast sensor
 is the 'precise' preset unless --sensor-preset says otherwise (evolution's 'standard'
 preset misses the fidelity contract with these textures).
