@@ -94,7 +94,7 @@ def test_every_reading_file_writes_out_every_reading_option():
         assert set(data["genes"]) == {"weight_input", "weight_hidden", "weight_output", "bias_input", "bias_hidden",
                                       "bias_output", "tau", "gain"}, path.name
         assert "selection" in data["ga"] and "noise_amplitude" in data["trial"], path.name
-        assert "start_heading_deg" in data["environments"], path.name
+        assert {"start_heading_deg", "tile_angles"} <= set(data["environments"]), path.name
     lab, heading_0 = load_config(READINGS / "lab.toml"), load_config(READINGS / "lab-heading-0.toml")
     assert heading_0.environments.start_heading_deg == 0.0 and lab.environments.start_heading_deg == 30.0
     assert dataclasses.replace(heading_0, environments=dataclasses.replace(heading_0.environments, start_heading_deg=30.0)) == lab
@@ -108,6 +108,14 @@ def test_the_lab_step_reading_is_the_lab_reading_at_a_0_1_s_step_over_the_same_3
     assert fine.genes.tau == (0.1, lab.genes.tau[1])  # the lab's whole 10^(-1 + 1.8 gene)
     assert dataclasses.replace(fine, robot=lab.robot, trial=lab.trial, fitness=lab.fitness,
                                genes=dataclasses.replace(fine.genes, tau=lab.genes.tau)) == lab
+
+
+def test_the_absolute_tile_angle_reading_is_the_lab_reading_but_for_the_roads():
+    lab, absolute = load_config(READINGS / "lab.toml"), load_config(READINGS / "lab-absolute-angles.toml")
+    assert (lab.environments.tile_angles, absolute.environments.tile_angles) == ("cumulative", "absolute")
+    assert dataclasses.replace(absolute, environments=lab.environments) == lab
+    with pytest.raises(ConfigError, match="x.toml: 'environments.tile_angles' = 'relative' is not one of 'cumulative', 'absolute'"):
+        config_from_dict({"environments": {"tile_angles": "relative"}}, "x.toml")
 
 
 def test_legacy_and_per_layer_keys_together_are_refused():

@@ -88,7 +88,8 @@ def evaluate_test1(genomes: np.ndarray, *, config: ExperimentConfig | None = Non
     """Test I (225 trials: 15 road shapes × 3 colour scenes × 5 start headings) of genomes
     evolved under ``config``; ``trials``: a subset of :func:`test1_suite` instead."""
     cfg = config or ExperimentConfig()
-    return evaluate_genomes(genomes, test1_suite() if trials is None else trials, postevaluation_settings(cfg),
+    suite = test1_suite(tile_angles=cfg.environments.tile_angles) if trials is None else trials
+    return evaluate_genomes(genomes, suite, postevaluation_settings(cfg),
                             cfg.camera, cfg.environments.texture_seed)
 
 
@@ -97,5 +98,6 @@ def evaluate_test2(genomes: np.ndarray, *, config: ExperimentConfig | None = Non
     """Test II (30 texture pairs × ``n_roads`` roads) of genomes evolved under ``config``;
     ``trials``: a subset of :func:`test2_suite` instead. ``sensor_preset`` None: the run's own."""
     cfg = config or ExperimentConfig()
-    return evaluate_genomes(genomes, test2_suite(n_roads) if trials is None else trials,
+    suite = test2_suite(n_roads, tile_angles=cfg.environments.tile_angles) if trials is None else trials
+    return evaluate_genomes(genomes, suite,
                             postevaluation_settings(cfg, sensor_preset), cfg.camera, cfg.environments.texture_seed)

@@ -22,7 +22,7 @@ from roadevo.errors import ConfigError
 from roadevo.optim import OPTIMIZER_NAMES, OptimizerConfig
 from roadevo.optim.ga_operators import SELECTION_SCHEMES, GAParams
 from roadevo.robot.kinematics import RobotParams
-from roadevo.scene.road import ON_ROAD_RADIUS_M
+from roadevo.scene.road import ON_ROAD_RADIUS_M, TILE_ANGLE_READINGS
 from roadevo.trial.engine import PERCEPTION_MODES
 from roadevo.trial.fitness import FitnessParams
 
@@ -38,7 +38,11 @@ class EnvironmentConfig:
     tiles: int = 20
     """Tiles per road."""
     bound_deg: float = 20.0
-    """Heading change per tile drawn from U(−bound, +bound), cumulative."""
+    """Angle per tile drawn from U(−bound, +bound) (paper: "initially ±20°")."""
+    tile_angles: str = "cumulative"
+    """How that angle is read: 'cumulative' (each tile turns by it from the last tile's heading;
+    READING.md) or 'absolute' (it is the tile's heading off the first tile: a road that wanders
+    about a straight line). The runs' reading also shapes Test I's random roads and Test II's."""
     start_heading_deg: float = 30.0
     """Start heading drawn from U(−x, +x) relative to the first tile."""
     texture_seed: int = 0
@@ -147,6 +151,7 @@ CHOICES: dict[str, tuple] = {
     "trial.sensor_preset": tuple(PRESETS),
     "ga.selection": SELECTION_SCHEMES,
     "optimizer.name": OPTIMIZER_NAMES,
+    "environments.tile_angles": TILE_ANGLE_READINGS,
     "optimizer.cma_es.start": ("uniform", "centre"),
     "optimizer.snes.start": ("uniform", "centre"),
 }

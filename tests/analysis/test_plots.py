@@ -66,7 +66,7 @@ def test_trajectory_sheet_is_written(runs, tmp_path, monkeypatch):
     # a few shapes and trials keep the test light: the full sheet builds 225 world maps (see the slow test)
     shapes, steps = traces.test1_shapes()
     few = [traces.Shape(s.name, s.road, s.environments[:: 7]) for s in shapes[::5]]
-    monkeypatch.setattr(traces, "test1_shapes", lambda: (few, steps))
+    monkeypatch.setattr(traces, "test1_shapes", lambda tile_angles="cumulative": (few, steps))
     path = plots.trajectories_figure(load_agent(runs[0]), tmp_path / "traj.png")
     assert_picture(path, (1500, 300))
 

@@ -54,6 +54,35 @@ def test_test1_road_shapes_follow_their_kind():
             assert np.all(np.abs(turns) <= value) and np.abs(turns).max() > value / 2
 
 
+def test_suites_draw_their_random_roads_by_the_runs_reading_of_tile_angles():
+    """Only the random roads change with ``environments.tile_angles``: same draws, same noise
+    seeds, same bends and straight road, so the two readings' Test I scores compare trial by trial."""
+    cumulative, absolute = pe.test1_suite(), pe.test1_suite(tile_angles="absolute")
+    assert [t.columns() for t in cumulative] == [t.columns() for t in absolute]
+    assert [t.noise_seed for t in cumulative] == [t.noise_seed for t in absolute]
+    for c, a in zip(cumulative, absolute):
+        if c.road_kind == "random":
+            np.testing.assert_allclose(np.diff(c.road.headings), a.road.headings[1:], atol=1e-14)
+            assert np.degrees(np.abs(a.road.headings)).max() <= c.bound_or_angle
+        else:
+            assert np.array_equal(c.road.centres, a.road.centres)
+    for c, a in zip(pe.test2_suite(2), pe.test2_suite(2, tile_angles="absolute")):
+        np.testing.assert_allclose(np.diff(c.road.headings), a.road.headings[1:], atol=1e-14)
+
+
+def test_one_test_serves_runs_of_one_tile_angle_reading_only(tmp_path):
+    agents = []
+    for reading in ("cumulative", "absolute"):
+        d = tmp_path / reading
+        d.mkdir()
+        (d / "config.toml").write_text(f'[environments]\ntile_angles = "{reading}"\n')
+        agents.append(Agent(np.full(243, 0.5), f"{reading}-0", d, 0))
+    assert pe.suite_tile_angles(agents[1:]) == "absolute"
+    assert pe.suite_tile_angles([Agent(np.full(243, 0.5), "genome-file")]) == "cumulative"
+    with pytest.raises(UsageError, match="cumulative-0: environments.tile_angles = 'cumulative'; absolute-0: 'absolute'"):
+        pe.suite_tile_angles(agents)
+
+
 def test_test1_start_headings_are_relative_to_the_first_tile():
     trial = next(t for t in pe.test1_suite() if t.heading_deg == -22.5)
     env = trial.environment(texture_seed=0)

@@ -58,6 +58,15 @@ def test_environments_are_new_each_generation_and_shared_within(tmp_path):
     assert np.array_equal(again[0].road.centres, e0[0].road.centres) and again[1].noise_seed == e0[1].noise_seed
 
 
+def test_evolution_draws_its_roads_by_the_configs_tile_angle_reading():
+    cumulative = config_from_dict(SMALL)
+    absolute = config_from_dict({**SMALL, "environments": {**SMALL.get("environments", {}), "tile_angles": "absolute"}})
+    for generation in (0, 7):
+        c, a = draw_environments(cumulative, generation), draw_environments(absolute, generation)
+        assert [e.noise_seed for e in c] == [e.noise_seed for e in a] and [e.start_heading for e in c] == [e.start_heading for e in a]
+        np.testing.assert_allclose(np.diff(c[0].road.headings), a[0].road.headings[1:], atol=1e-14)
+
+
 def test_refuses_to_overwrite_and_resume_needs_a_run(tmp_path):
     from roadevo.errors import RunDirError
 

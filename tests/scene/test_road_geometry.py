@@ -148,3 +148,33 @@ def test_malformed_road_file_names_file_and_field(tmp_path, content, field):
 def test_missing_road_file(tmp_path):
     with pytest.raises(RoadFileError, match="cannot read road file"):
         load_road(tmp_path / "nope.json")
+
+
+def test_absolute_tile_angles_make_each_draw_the_tiles_heading():
+    """The 'absolute' reading: the draw that turns a tile in the cumulative reading is its heading."""
+    bound = 20.0
+    draws = np.random.default_rng(2024).uniform(-math.radians(bound), math.radians(bound), size=19)
+    draws[0] = abs(draws[0])  # first turn left
+    road = random_road(np.random.default_rng(2024), 20, bound, "left", tile_angles="absolute")
+    np.testing.assert_array_equal(road.headings, np.concatenate([[0.0], draws]))
+    x = y = 0.0
+    for k in range(1, 20):  # each tile one step ahead of the last along its own heading
+        x, y = x + STEP * math.cos(draws[k - 1]), y + STEP * math.sin(draws[k - 1])
+        np.testing.assert_allclose(road.centres[k], [x, y], atol=1e-12)
+    cumulative = random_road(np.random.default_rng(2024), 20, bound, "left")
+    np.testing.assert_allclose(np.diff(cumulative.headings), draws, atol=1e-15)  # the same numbers, read as turns
+    assert np.degrees(np.abs(road.headings)).max() <= bound < np.degrees(np.abs(cumulative.headings)).max()
+
+
+@pytest.mark.parametrize("first", ["left", "right"])
+def test_absolute_roads_stay_within_the_bound_and_start_with_the_asked_bend(first):
+    for seed in range(20):
+        road = random_road(np.random.default_rng(seed), 20, 30.0, first, tile_angles="absolute")
+        _check_chain(road)
+        assert np.degrees(np.abs(road.headings)).max() <= 30.0
+        assert np.sign(road.headings[1]) == (1.0 if first == "left" else -1.0)
+
+
+def test_unknown_tile_angle_reading_is_refused():
+    with pytest.raises(ValueError, match="tile_angles must be one of"):
+        random_road(np.random.default_rng(0), 20, 20.0, "left", tile_angles="relative")

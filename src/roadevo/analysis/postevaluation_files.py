@@ -14,8 +14,8 @@ from roadevo.analysis import figures, tables
 from roadevo.errors import OutputError
 from roadevo.evaluation.agents import Agent
 from roadevo.evaluation.postevaluation import (TEST1_COLUMNS, TEST2_COLUMNS, TEST2_ROADS, TEST2_SENSOR_PRESET, check_unique_labels,
-                                               evaluate_agents, parse_agent_spec, select_test1_agents, test1_suite, test2_suite,
-                                               trial_rows)
+                                               evaluate_agents, parse_agent_spec, select_test1_agents, suite_tile_angles,
+                                               test1_suite, test2_suite, trial_rows)
 
 TEST1_CSV, TABLE2_MD, TABLE2_CSV, FIGURE4_PNG, FIGURE4_CSV = "test1.csv", "table2.md", "table2.csv", "figure4.png", "figure4.csv"
 """What ``roadevo test1`` writes into its directory, besides :data:`POSTEVALUATION_JSON`."""
@@ -64,12 +64,14 @@ def run_test1(run_dirs: list[str | Path], top: int = 100, out: str | Path = "tes
     agents = [a for d in run_dirs for a in select_test1_agents(d, top)]
     check_unique_labels(agents)
     out = _prepare_out(out)
-    trials = test1_suite()
+    tile_angles = suite_tile_angles(agents)
+    trials = test1_suite(tile_angles=tile_angles)
     outcomes = evaluate_agents(agents, trials, sensor_preset, progress=None if quiet else "Test I")
     rows = trial_rows(agents, trials, outcomes)
     files = write_test1_tables(rows, out)
     tables.write_dicts(files.trials_csv, rows, TEST1_COLUMNS)
-    write_settings(out, "I", agents, len(trials), sensor_preset, seconds=time.perf_counter() - started, top=top)
+    write_settings(out, "I", agents, len(trials), sensor_preset, seconds=time.perf_counter() - started, top=top,
+                   tile_angles=tile_angles)
     return files
 
 
@@ -98,9 +100,10 @@ def run_test2(agent_specs: list[str], n_roads: int = TEST2_ROADS, out: str | Pat
     """Test II of each agent: test2.csv and Figure 6 (PNG + CSV). ``sensor_preset``: None for
     each run's own; by default :data:`TEST2_SENSOR_PRESET`."""
     started = time.perf_counter()
-    trials = test2_suite(n_roads)
     agents = [parse_agent_spec(s) for s in agent_specs]
     check_unique_labels(agents)
+    tile_angles = suite_tile_angles(agents)
+    trials = test2_suite(n_roads, tile_angles=tile_angles)
     out = _prepare_out(out)
     outcomes = evaluate_agents(agents, trials, sensor_preset, progress=None if quiet else "Test II")
     rows = trial_rows(agents, trials, outcomes)
@@ -109,5 +112,6 @@ def run_test2(agent_specs: list[str], n_roads: int = TEST2_ROADS, out: str | Pat
     fig6 = tables.figure6_data(rows)
     tables.write_dicts(files.figure6_csv, fig6)
     figures.figure6(fig6, files.figure6_png)
-    write_settings(out, "II", agents, len(trials), sensor_preset, seconds=time.perf_counter() - started, roads_per_pair=n_roads)
+    write_settings(out, "II", agents, len(trials), sensor_preset, seconds=time.perf_counter() - started, roads_per_pair=n_roads,
+                   tile_angles=tile_angles)
     return files

@@ -14,7 +14,7 @@ from roadevo.analysis.plots import fitness_curves_figure
 from roadevo.analysis.postevaluation_files import (FIGURE4_CSV, FIGURE4_PNG, FIGURE6_CSV, FIGURE6_PNG, TABLE2_CSV, TABLE2_MD,
                                                   TEST1_CSV, TEST2_CSV)
 from roadevo.errors import OutputError
-from roadevo.evaluation.postevaluation import TEST1_SCENES, test1_suite
+from roadevo.evaluation.postevaluation import TEST1_SCENES
 from roadevo.evaluation.outcomes import SOLVED_PCT
 from roadevo.evaluation.run_table import RunRow, run_rows
 
@@ -66,8 +66,7 @@ def build_report(run_dirs: list[str | Path], out: str | Path = "report.md", test
         report_dir.mkdir(parents=True, exist_ok=True)
     except OSError as e:
         raise OutputError(f"{report_dir}: cannot create the report's directory ({e.strerror})") from None
-    trials = test1_suite()
-    rows, records = run_rows(run_dirs, trials, quiet)
+    rows, records, trials = run_rows(run_dirs, quiet)
     curves_png = report_dir / f"{out.stem}-fitness.png"
     fitness_curves_figure(run_dirs, curves_png)
     test1_dir, test2_dir = Path(test1_dir), Path(test2_dir)

@@ -45,7 +45,8 @@ def environment_from_args(args, cfg):
     if args.steps < 1:
         raise ConfigError(f"--steps must be >= 1, got {args.steps}")
     scene = make_scene(args.scene, args.road_texture, args.ground_texture, cfg.environments.texture_seed)
-    road = make_road(args.road, args.road_seed, cfg.environments.tiles, cfg.environments.bound_deg)
+    road = make_road(args.road, args.road_seed, cfg.environments.tiles, cfg.environments.bound_deg,
+                     cfg.environments.tile_angles)
     return scene, road
 
 

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from roadevo.errors import OutputError, UsageError
-from roadevo.scene.road import bend_road, random_road, save_road, straight_road
+from roadevo.scene.road import TILE_ANGLE_READINGS, bend_road, random_road, save_road, straight_road
 
 # Evolution uses 20-tile roads; the post-evaluation bends and straights are longer (28 m).
 DEFAULT_TILES = {"random": 20, "bend": 28, "straight": 28}
@@ -25,6 +25,7 @@ when you write such a file yourself.
 examples:
   roadevo road --kind random --seed 7 --out road.json
   roadevo road --kind random --bound 40 --first right --seed 7 --out road40.json
+  roadevo road --kind random --tile-angles absolute --seed 7 --out wander.json
   roadevo road --kind bend --angle 30 --out bend30.json
   roadevo road --kind straight --tiles 10 --out straight.json
 """
@@ -59,6 +60,12 @@ def register(subparsers) -> None:
         help=f"bend roads only: turn per tile, in degrees, > 0 (default {DEFAULT_ANGLE_DEG:g}; the paper uses 20, 30, 40)",
     )
     p.add_argument(
+        "--tile-angles",
+        choices=TILE_ANGLE_READINGS,
+        help="random roads only: how a tile's random angle is read, as environments.tile_angles (default "
+        "cumulative: the tile turns by it; absolute: it is the tile's heading, off tile 0's)",
+    )
+    p.add_argument(
         "--tiles",
         type=int,
         metavar="N",
@@ -86,6 +93,7 @@ def build_road(args):
     inapplicable = {
         "--bound": args.bound is not None and kind != "random",
         "--seed": args.seed is not None and kind != "random",
+        "--tile-angles": args.tile_angles is not None and kind != "random",
         "--angle": args.angle is not None and kind != "bend",
         "--first": args.first is not None and kind == "straight",
     }
@@ -102,7 +110,8 @@ def build_road(args):
         bound = DEFAULT_BOUND_DEG if args.bound is None else args.bound
         if not (math.isfinite(bound) and 0 <= bound <= 180):
             raise UsageError(f"--bound must be a number of degrees in [0, 180], got {bound:g}")
-        return random_road(np.random.default_rng(args.seed), n_tiles, bound, first)
+        return random_road(np.random.default_rng(args.seed), n_tiles, bound, first,
+                           tile_angles=args.tile_angles or TILE_ANGLE_READINGS[0])
     if kind == "bend":
         angle = DEFAULT_ANGLE_DEG if args.angle is None else args.angle
         if not (math.isfinite(angle) and 0 < angle <= 180):

@@ -68,7 +68,8 @@ def resolve_roads(roads, road_seed: int) -> tuple[Road, ...]:
             raise ValueError(f"roads must be >= 1 (the size of the road pool), got {roads}")
         rng = np.random.default_rng(road_seed)
         cfg = EVOLUTION_ENVIRONMENTS
-        return tuple(random_road(rng, cfg.tiles, cfg.bound_deg, "left" if k % 2 == 0 else "right") for k in range(int(roads)))
+        return tuple(random_road(rng, cfg.tiles, cfg.bound_deg, "left" if k % 2 == 0 else "right",
+                                 tile_angles=cfg.tile_angles) for k in range(int(roads)))
     pool = tuple(roads) if isinstance(roads, Sequence) else ()
     if not pool or not all(isinstance(r, Road) for r in pool):
         raise ValueError(f"roads must be a pool size (int >= 1), a Road or a non-empty sequence of Roads, got {roads!r}")

@@ -63,7 +63,7 @@ def colour_strategy(agent: Agent, trials: list[Test1Trial] | None = None, chunk:
     """The agent's strategy in each scene of ``trials`` (default: Test I's 225)."""
     cfg = run_config(agent)
     settings = postevaluation_settings(cfg)
-    trials = test1_suite() if trials is None else trials
+    trials = test1_suite(tile_angles=cfg.environments.tile_angles) if trials is None else trials
     traces, steps, success = [], [], []
     buffer = MapBuffer()
     for start in range(0, len(trials), chunk):

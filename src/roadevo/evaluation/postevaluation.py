@@ -138,13 +138,15 @@ def _suite_rng(seed: int, test: int) -> np.random.Generator:
     return np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(_SUITE_TAG, test)))
 
 
-def test1_roads(seed: int = DEFAULT_SUITE_SEED) -> list[tuple[str, float, str, Road]]:
-    """The 15 road shapes of Test I as (kind, bound or angle, first bend, road)."""
+def test1_roads(seed: int = DEFAULT_SUITE_SEED, *, tile_angles: str = "cumulative") -> list[tuple[str, float, str, Road]]:
+    """The 15 road shapes of Test I as (kind, bound or angle, first bend, road). ``tile_angles``:
+    how the random roads read their angles, as the evaluated runs' evolution did
+    (``environments.tile_angles``); the bends turn by a constant angle per tile in either reading."""
     rng = _suite_rng(seed, 1)
     roads = []
     for bound in TEST1_RANDOM_BOUNDS:
         for side in SIDES:  # the two roads of a bound: one starting left, one right, as in evolution
-            roads.append(("random", bound, side, random_road(rng, TEST1_TILES, bound, side)))
+            roads.append(("random", bound, side, random_road(rng, TEST1_TILES, bound, side, tile_angles=tile_angles)))
     for angle in TEST1_BEND_ANGLES:
         for side in SIDES:
             roads.append(("bend", angle, side, bend_road(angle, TEST1_TILES, side)))
@@ -152,10 +154,10 @@ def test1_roads(seed: int = DEFAULT_SUITE_SEED) -> list[tuple[str, float, str, R
     return roads
 
 
-def test1_suite(seed: int = DEFAULT_SUITE_SEED) -> list[Test1Trial]:
+def test1_suite(seed: int = DEFAULT_SUITE_SEED, *, tile_angles: str = "cumulative") -> list[Test1Trial]:
     """The 225 trials of Test I: 15 road shapes × 3 colour scenes × 5 start headings,
-    each with its own fixed noise seed."""
-    roads = test1_roads(seed)
+    each with its own fixed noise seed (``tile_angles``: see :func:`test1_roads`)."""
+    roads = test1_roads(seed, tile_angles=tile_angles)
     noise = _suite_rng(seed, 3)
     trials = []
     for kind, value, first, road in roads:
@@ -165,19 +167,36 @@ def test1_suite(seed: int = DEFAULT_SUITE_SEED) -> list[Test1Trial]:
     return trials
 
 
-def test2_suite(n_roads: int = TEST2_ROADS, seed: int = DEFAULT_SUITE_SEED) -> list[Test2Trial]:
+def test2_suite(n_roads: int = TEST2_ROADS, seed: int = DEFAULT_SUITE_SEED, *, tile_angles: str = "cumulative") -> list[Test2Trial]:
     """The trials of Test II: all 30 ordered (road, ground) pairs of the six textures ×
-    ``n_roads`` evolution-style roads (paper: 75, so 2250 trials), heading 0."""
+    ``n_roads`` evolution-style roads (paper: 75, so 2250 trials), heading 0; ``tile_angles``:
+    the evaluated runs' reading of a road's angles."""
     if n_roads < 1:
         raise UsageError(f"Test II needs at least one road, got {n_roads}")
     rng = _suite_rng(seed, 2)
-    roads = [random_road(rng, TEST2_TILES, TEST2_BOUND, SIDES[k % 2]) for k in range(n_roads)]
+    roads = [random_road(rng, TEST2_TILES, TEST2_BOUND, SIDES[k % 2], tile_angles=tile_angles) for k in range(n_roads)]
     noise = _suite_rng(seed, 4)
     trials = []
     for road_tex, ground_tex in permutations(TEXTURE_NAMES, 2):
         for k, road in enumerate(roads):
             trials.append(Test2Trial(len(trials), road_tex, ground_tex, k, SIDES[k % 2], int(noise.integers(0, 2**63 - 1)), road))
     return trials
+
+
+def suite_tile_angles(agents: list[Agent]) -> str:
+    """The reading of a road's tile angles (``environments.tile_angles``) that the agents' runs
+    share, by which a test draws its random roads: every agent of one test faces the same trials."""
+    seen: dict[str, Agent] = {}
+    configs: dict[Path | None, ExperimentConfig] = {}
+    for agent in agents:
+        if agent.run_dir not in configs:
+            configs[agent.run_dir] = run_config(agent)
+        seen.setdefault(configs[agent.run_dir].environments.tile_angles, agent)
+    if len(seen) > 1:
+        (r1, a1), (r2, a2) = list(seen.items())[:2]
+        raise UsageError(f"the agents' runs read road tile angles differently ({a1.label}: environments.tile_angles = "
+                         f"{r1!r}; {a2.label}: {r2!r}), so no one suite serves them all: test them separately")
+    return next(iter(seen), ExperimentConfig().environments.tile_angles)
 
 
 # --- running agents on a suite -------------------------------------------------------------

@@ -24,10 +24,13 @@ def make_scene(scene: int | None = None, road_texture: str | None = None, ground
     return colour_scene(1 if scene is None else scene, texture_seed)
 
 
-def make_road(road_file: str | Path | None = None, road_seed: int | None = None, tiles: int = 20, bound_deg: float = 20.0) -> Road:
+def make_road(road_file: str | Path | None = None, road_seed: int | None = None, tiles: int = 20, bound_deg: float = 20.0,
+              tile_angles: str = "cumulative") -> Road:
+    """The road of a file, or a random road as evolution draws them (first bend left)."""
     if road_file:
         return load_road(road_file)
-    return random_road(np.random.default_rng(0 if road_seed is None else road_seed), tiles, bound_deg, "left")
+    return random_road(np.random.default_rng(0 if road_seed is None else road_seed), tiles, bound_deg, "left",
+                       tile_angles=tile_angles)
 
 
 def replay(genome: np.ndarray, scene: Scene, road: Road, heading_deg: float = 0.0, steps: int = 180,

@@ -16,7 +16,8 @@ import numpy as np
 from roadevo.errors import RunDirError
 from roadevo.evaluation.agents import load_agent, run_config, run_label
 from roadevo.evaluation.outcomes import SOLVED_PCT, solves_all_scenes
-from roadevo.evaluation.postevaluation import TEST1_SCENES, Test1Trial, check_unique_labels, evaluate_agents
+from roadevo.evaluation.postevaluation import (TEST1_SCENES, Test1Trial, check_unique_labels, evaluate_agents, suite_tile_angles,
+                                               test1_suite)
 from roadevo.evolution.rundir import read_generations
 
 
@@ -39,9 +40,9 @@ class RunRow:
         return solves_all_scenes(self.scene_success_pct)
 
 
-def run_rows(run_dirs: list[str | Path], trials: list[Test1Trial], quiet: bool = True) -> tuple[list[RunRow], dict[str, list[dict]]]:
-    """The table of runs (best agents evaluated on the Test I ``trials``), and each run's
-    generation records (for the curves)."""
+def run_rows(run_dirs: list[str | Path], quiet: bool = True) -> tuple[list[RunRow], dict[str, list[dict]], list[Test1Trial]]:
+    """The table of runs (best agents evaluated on Test I, drawn for the runs' reading of road
+    tile angles), each run's generation records (for the curves), and the Test I trials."""
     run_dirs = [Path(d) for d in run_dirs]
     records, agents = {}, []
     for d in run_dirs:
@@ -51,6 +52,7 @@ def run_rows(run_dirs: list[str | Path], trials: list[Test1Trial], quiet: bool =
         records[run_label(d)] = rows
         agents.append(load_agent(d))
     check_unique_labels(agents)
+    trials = test1_suite(tile_angles=suite_tile_angles(agents))
     outcomes = evaluate_agents(agents, trials, progress=None if quiet else "scenes (Test I)")
     scene_of = np.array([t.scene for t in trials])
     out = []
@@ -61,4 +63,4 @@ def run_rows(run_dirs: list[str | Path], trials: list[Test1Trial], quiet: bool =
         by_scene = {s: 100.0 * float(outcomes.success[i, scene_of == s].mean()) for s in TEST1_SCENES}
         out.append(RunRow(run_label(d), d, cfg.trial.perception, len(rows), cfg.generations, float(best[-1]),
                           float(np.nanmax(best)), agent.generation, agent.label, by_scene))
-    return out, records
+    return out, records, trials

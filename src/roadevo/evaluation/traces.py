@@ -31,7 +31,8 @@ def colour_weight_trials(agent: Agent, road_seed: int = 0, heading_deg: float = 
     S of ``scenes``: (the road, the run's trial settings, (scene, summary, trace) per scene)."""
     cfg = run_config(agent)
     settings = trial_settings(cfg)
-    road = make_road(None, road_seed, cfg.environments.tiles, cfg.environments.bound_deg)
+    road = make_road(None, road_seed, cfg.environments.tiles, cfg.environments.bound_deg,
+                     cfg.environments.tile_angles)
     trials = []
     for s in scenes:
         scene = make_scene(s, None, None, cfg.environments.texture_seed)
@@ -53,11 +54,12 @@ class Shape:
     """(scene, start heading in degrees, noise seed) per trial."""
 
 
-def test1_shapes() -> tuple[list[Shape], int]:
+def test1_shapes(tile_angles: str = "cumulative") -> tuple[list[Shape], int]:
     """The 15 road shapes of Test I with their trials, and the steps per trial: the
-    post-evaluation suite (same roads and noise seeds as ``roadevo test1``)."""
+    post-evaluation suite (same roads and noise seeds as ``roadevo test1``) for runs whose
+    ``environments.tile_angles`` is ``tile_angles``."""
     shapes: dict[int, Shape] = {}
-    for tr in pe.test1_suite():
+    for tr in pe.test1_suite(tile_angles=tile_angles):
         key = id(tr.road)
         if key not in shapes:
             side = tr.first[:1].upper()
@@ -73,7 +75,7 @@ def test1_traces(agent: Agent, progress: bool = False) -> tuple[list[Shape], lis
     from tqdm import tqdm
 
     cfg = run_config(agent)
-    shapes, _ = test1_shapes()
+    shapes, _ = test1_shapes(cfg.environments.tile_angles)
     settings = pe.postevaluation_settings(cfg)
     traces, outcomes = [], []
     for shape in tqdm(shapes, desc="Test I trajectories", unit="road", disable=not progress, leave=False):

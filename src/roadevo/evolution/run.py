@@ -58,7 +58,8 @@ def draw_environments(cfg: ExperimentConfig, generation: int) -> list[Environmen
     env_cfg = cfg.environments
     envs = []
     for r in range(env_cfg.roads_per_generation):
-        road = random_road(rng, env_cfg.tiles, env_cfg.bound_deg, "left" if r % 2 == 0 else "right")
+        road = random_road(rng, env_cfg.tiles, env_cfg.bound_deg, "left" if r % 2 == 0 else "right",
+                           tile_angles=env_cfg.tile_angles)
         for scene in env_cfg.scenes:
             heading = road.headings[0] + math.radians(rng.uniform(-env_cfg.start_heading_deg, env_cfg.start_heading_deg))
             seed = int(rng.integers(0, 2**63 - 1))

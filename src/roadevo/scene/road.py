@@ -22,6 +22,12 @@ SPACING_FRACTION = 0.75
 """Each tile is placed this many tile sizes ahead of the previous one (paper)."""
 ON_ROAD_RADIUS_M = 0.60
 """Radius of the circle approximating each tile in the on-road check (paper: 60 cm)."""
+TILE_ANGLE_READINGS = ("cumulative", "absolute")
+"""Readings of a random road's per-tile angle ("a random angle is then chosen between two bounds
+... the new tile is then placed at this position and rotated by the angle"): 'cumulative', each
+tile turned by its draw from the last tile's heading (READING.md; the "total angle" the paper
+stores), or 'absolute', each tile's heading the draw itself, off the first tile's 0° (a road
+that wanders about a straight line, as "pointing up to 20° from the centre line" reads)."""
 
 
 @dataclass(frozen=True)
@@ -51,7 +57,11 @@ class Road:
 
 def _chain(deltas: np.ndarray, tile_size: float, spacing: float) -> Road:
     """Tile 0 at the origin with heading 0; tile k turned by ``deltas[k-1]`` and moved ahead along it."""
-    headings = np.concatenate([[0.0], np.cumsum(deltas)])
+    return _along(np.concatenate([[0.0], np.cumsum(deltas)]), tile_size, spacing)
+
+
+def _along(headings: np.ndarray, tile_size: float, spacing: float) -> Road:
+    """Tile 0 at the origin; tile k placed ahead of tile k-1 along ``headings[k]`` and rotated by it."""
     step = spacing * tile_size
     moves = step * np.stack([np.cos(headings[1:]), np.sin(headings[1:])], axis=1)
     centres = np.concatenate([np.zeros((1, 2)), np.cumsum(moves, axis=0)])
@@ -65,19 +75,28 @@ def random_road(
     first: str | None = None,
     tile_size: float = TILE_SIZE_M,
     spacing: float = SPACING_FRACTION,
+    *,
+    tile_angles: str = "cumulative",
 ) -> Road:
-    """The paper's generator: heading changes by U(-bound, +bound) per tile, cumulatively.
+    """The paper's generator: an angle drawn from U(-bound, +bound) per tile after the first,
+    read as ``tile_angles`` says (:data:`TILE_ANGLE_READINGS`): by default the heading changes
+    by it, cumulatively; ``'absolute'`` makes it the tile's heading. Both readings draw the same
+    numbers from ``rng``.
 
     ``first='left'`` forces the first bend counter-clockwise (positive), ``'right'``
     clockwise; ``None`` leaves its sign random.
     """
     if n_tiles < 2:
         raise ValueError(f"n_tiles must be >= 2, got {n_tiles}")
+    if tile_angles not in TILE_ANGLE_READINGS:
+        raise ValueError(f"tile_angles must be one of {TILE_ANGLE_READINGS}, got {tile_angles!r}")
     bound = math.radians(bound_deg)
-    deltas = rng.uniform(-bound, bound, size=n_tiles - 1)
+    draws = rng.uniform(-bound, bound, size=n_tiles - 1)
     if first is not None:
-        deltas[0] = _signed_first(first) * abs(deltas[0])
-    return _chain(deltas, tile_size, spacing)
+        draws[0] = _signed_first(first) * abs(draws[0])
+    if tile_angles == "absolute":
+        return _along(np.concatenate([[0.0], draws]), tile_size, spacing)
+    return _chain(draws, tile_size, spacing)
 
 
 def bend_road(
