@@ -9,8 +9,8 @@ runs' best Test I success; and its count of runs solving all three against the p
 
 A run's Test I is its own RUN/test1/ (as `roadevo campaign` post-steps write it) or, for runs
 tested together, the --test1 directory whose test1.csv has the run's rows. A run's reading is the
-file of experiments/readings/ whose gene ranges, selection, noise amplitude and start heading its
-config.toml has, or for runs inside a folder given as ``--group NAME=FOLDER`` that NAME (runs of
+file of experiments/readings/ whose gene ranges, selection, noise amplitude, start heading and
+reading of tile angles its config.toml has, or for runs inside a folder given as ``--group NAME=FOLDER`` that NAME (runs of
 one reading that differ in something else, such as a campaign's variant).
 Per run it also counts the Test I agents that meet the rule in every scene, whichever is
 best: a diagnostic of how near a run came (the rule itself judges the run's best agent only),
@@ -41,8 +41,8 @@ READINGS = Path(__file__).resolve().parent / "readings"
 
 
 def reading_key(cfg) -> tuple:
-    """What a reading file fixes: gene ranges, selection, noise amplitude, start heading."""
-    return cfg.genes, cfg.ga.selection, cfg.trial.noise_amplitude, cfg.environments.start_heading_deg
+    """What a reading file fixes: gene ranges, selection, noise amplitude, start heading, tile angles."""
+    return cfg.genes, cfg.ga.selection, cfg.trial.noise_amplitude, cfg.environments.start_heading_deg, cfg.environments.tile_angles
 
 
 def reading_of(run: Path) -> str:

@@ -68,3 +68,11 @@ def test_runs_md_counts_the_agents_meeting_the_rule(tmp_path):
 def test_a_run_without_test2_has_an_empty_test2_cell(tmp_path):
     script = load_experiment("summarise_test1")
     assert script.test2_of(tmp_path, "1-5") == ""
+
+
+def test_each_reading_file_is_told_apart_from_every_other_by_what_it_fixes():
+    """reading_of names a run by its reading file: no two files may look alike (e.g. lab and
+    lab-absolute-angles differ only in environments.tile_angles)."""
+    script = load_experiment("summarise_test1")
+    keys = {path.stem: script.reading_key(script.load_config(path)) for path in sorted(script.READINGS.glob("*.toml"))}
+    assert len(set(keys.values())) == len(keys) and "lab-absolute-angles" in keys

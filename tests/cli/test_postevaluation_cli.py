@@ -53,6 +53,14 @@ def _png(path):
         assert im.format == "PNG" and im.size[0] > 300
 
 
+def test_test1_records_the_suites_tile_angle_reading_and_takes_another_on_request(tiny_run, test1_out, tmp_path):
+    assert json.loads((test1_out / "postevaluation.json").read_text())["tile_angles"] == "cumulative"  # the run's
+    out = tmp_path / "absolute"
+    assert main(["test1", str(tiny_run), "--top", "1", "--tile-angles", "absolute", "--out", str(out), "--quiet"]) == 0
+    assert json.loads((out / "postevaluation.json").read_text())["tile_angles"] == "absolute"
+    assert len(_rows(out / "test1.csv")) == 225
+
+
 def test_test1_writes_trials_table2_and_figure4(test1_out):
     rows = _rows(test1_out / "test1.csv")
     assert len(rows) == 2 * 225

@@ -58,13 +58,14 @@ class Test1Files:
 
 
 def run_test1(run_dirs: list[str | Path], top: int = 100, out: str | Path = "test1", sensor_preset: str | None = None,
-              quiet: bool = False) -> Test1Files:
-    """Test I of the ``top`` agents of each run: test1.csv, Table 2 (Markdown + CSV), Figure 4 (PNG + CSV)."""
+              quiet: bool = False, tile_angles: str | None = None) -> Test1Files:
+    """Test I of the ``top`` agents of each run: test1.csv, Table 2 (Markdown + CSV), Figure 4 (PNG + CSV).
+    ``tile_angles``: the reading of the random roads' angles (None: the one the runs share)."""
     started = time.perf_counter()
     agents = [a for d in run_dirs for a in select_test1_agents(d, top)]
     check_unique_labels(agents)
     out = _prepare_out(out)
-    tile_angles = suite_tile_angles(agents)
+    tile_angles = suite_tile_angles(agents) if tile_angles is None else tile_angles
     trials = test1_suite(tile_angles=tile_angles)
     outcomes = evaluate_agents(agents, trials, sensor_preset, progress=None if quiet else "Test I")
     rows = trial_rows(agents, trials, outcomes)

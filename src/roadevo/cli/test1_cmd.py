@@ -6,10 +6,12 @@ import argparse
 from pathlib import Path
 
 from roadevo.camera.sensor import PRESETS
+from roadevo.scene.road import TILE_ANGLE_READINGS
 
 EPILOG = """\
 Trials: 15 road shapes of 28 tiles (27 spacings x 1.05 m = 28.35 m, the paper's 28 m):
-2 random roads for each bound ±20, ±30, ±40, ±50 degrees (one starting left, one right),
+2 random roads for each bound ±20, ±30, ±40, ±50 degrees (one starting left, one right;
+their angles read as the runs' environments.tile_angles, or as --tile-angles says),
 constant bends of 20, 30, 40 degrees per tile (one starting left, one right; the direction
 reverses once the turn since the last reversal reaches 110 degrees) and one straight road;
 each in the 3 colour scenes, from 5 start
@@ -30,6 +32,7 @@ Outputs in --out:
 examples:
   roadevo test1 runs/seed-2 runs/seed-6 --out results/test1
   roadevo test1 runs/seed-* --top 20
+  roadevo test1 runs/absolute-seed-1 --tile-angles cumulative --out results/test1-cumulative
 """
 
 
@@ -46,6 +49,9 @@ def register(sub) -> None:
     p.add_argument("--top", type=int, default=100, help="generations per run, by best fitness (default: 100, the paper's)")
     p.add_argument("--out", type=Path, default=Path("test1"), help="output directory (default: ./test1)")
     p.add_argument("--sensor-preset", choices=tuple(PRESETS), help="fast-sensor preset (default: each run's own)")
+    p.add_argument("--tile-angles", choices=TILE_ANGLE_READINGS,
+                   help="read the random roads' angles this way instead of as the runs did (default: the runs' "
+                   "environments.tile_angles, which they must share): compares runs of two readings on one suite")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
@@ -53,7 +59,7 @@ def register(sub) -> None:
 def run(args) -> int:
     from roadevo.analysis.postevaluation_files import run_test1
 
-    files = run_test1(args.run_dirs, args.top, args.out, args.sensor_preset, args.quiet)
+    files = run_test1(args.run_dirs, args.top, args.out, args.sensor_preset, args.quiet, tile_angles=args.tile_angles)
     if not args.quiet:
         print(f"wrote {files.trials_csv}, {files.table2_md}, {files.table2_csv}, {files.figure4_png}, {files.figure4_csv}")
     return 0
