@@ -22,7 +22,7 @@ from roadevo.errors import ConfigError
 from roadevo.optim import OPTIMIZER_NAMES, OptimizerConfig
 from roadevo.optim.ga_operators import SELECTION_SCHEMES, GAParams
 from roadevo.robot.kinematics import RobotParams
-from roadevo.scene.road import ON_ROAD_RADIUS_M, TILE_ANGLE_READINGS
+from roadevo.scene.road import DEFAULT_TILE_ANGLES, ON_ROAD_RADIUS_M, TILE_ANGLE_READINGS
 from roadevo.trial.engine import PERCEPTION_MODES
 from roadevo.trial.fitness import FitnessParams
 
@@ -39,7 +39,7 @@ class EnvironmentConfig:
     """Tiles per road."""
     bound_deg: float = 20.0
     """Angle per tile drawn from U(−bound, +bound) (paper: "initially ±20°")."""
-    tile_angles: str = "cumulative"
+    tile_angles: str = DEFAULT_TILE_ANGLES
     """How that angle is read: 'cumulative' (each tile turns by it from the last tile's heading;
     READING.md) or 'absolute' (it is the tile's heading off the first tile: a road that wanders
     about a straight line). The runs' reading also shapes Test I's random roads and Test II's."""

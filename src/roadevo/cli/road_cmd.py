@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from roadevo.errors import OutputError, UsageError
-from roadevo.scene.road import TILE_ANGLE_READINGS, bend_road, random_road, save_road, straight_road
+from roadevo.scene.road import DEFAULT_TILE_ANGLES, TILE_ANGLE_READINGS, bend_road, random_road, save_road, straight_road
 
 # Evolution uses 20-tile roads; the post-evaluation bends and straights are longer (28 m).
 DEFAULT_TILES = {"random": 20, "bend": 28, "straight": 28}
@@ -111,7 +111,7 @@ def build_road(args):
         if not (math.isfinite(bound) and 0 <= bound <= 180):
             raise UsageError(f"--bound must be a number of degrees in [0, 180], got {bound:g}")
         return random_road(np.random.default_rng(args.seed), n_tiles, bound, first,
-                           tile_angles=args.tile_angles or TILE_ANGLE_READINGS[0])
+                           tile_angles=args.tile_angles or DEFAULT_TILE_ANGLES)
     if kind == "bend":
         angle = DEFAULT_ANGLE_DEG if args.angle is None else args.angle
         if not (math.isfinite(angle) and 0 < angle <= 180):

@@ -33,7 +33,7 @@ from roadevo.evolution.run import trial_settings
 from roadevo.evolution.rundir import (BEST_GENOMES_FILE, CONFIG_FILE, best_genome_of, load_best_genomes, read_generations,
                                       require_run_dir)
 from roadevo.robot.kinematics import RobotParams
-from roadevo.scene.road import Road, bend_road, random_road, straight_road
+from roadevo.scene.road import DEFAULT_TILE_ANGLES, Road, bend_road, random_road, straight_road
 from roadevo.scene.scenes import colour_scene, texture_scene
 from roadevo.scene.texture import TEXTURE_NAMES
 from roadevo.scene.world_map import MapBuffer
@@ -138,7 +138,7 @@ def _suite_rng(seed: int, test: int) -> np.random.Generator:
     return np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(_SUITE_TAG, test)))
 
 
-def test1_roads(seed: int = DEFAULT_SUITE_SEED, *, tile_angles: str = "cumulative") -> list[tuple[str, float, str, Road]]:
+def test1_roads(seed: int = DEFAULT_SUITE_SEED, *, tile_angles: str = DEFAULT_TILE_ANGLES) -> list[tuple[str, float, str, Road]]:
     """The 15 road shapes of Test I as (kind, bound or angle, first bend, road). ``tile_angles``:
     how the random roads read their angles, as the evaluated runs' evolution did
     (``environments.tile_angles``); the bends turn by a constant angle per tile in either reading."""
@@ -154,7 +154,7 @@ def test1_roads(seed: int = DEFAULT_SUITE_SEED, *, tile_angles: str = "cumulativ
     return roads
 
 
-def test1_suite(seed: int = DEFAULT_SUITE_SEED, *, tile_angles: str = "cumulative") -> list[Test1Trial]:
+def test1_suite(seed: int = DEFAULT_SUITE_SEED, *, tile_angles: str = DEFAULT_TILE_ANGLES) -> list[Test1Trial]:
     """The 225 trials of Test I: 15 road shapes × 3 colour scenes × 5 start headings,
     each with its own fixed noise seed (``tile_angles``: see :func:`test1_roads`)."""
     roads = test1_roads(seed, tile_angles=tile_angles)
@@ -167,7 +167,7 @@ def test1_suite(seed: int = DEFAULT_SUITE_SEED, *, tile_angles: str = "cumulativ
     return trials
 
 
-def test2_suite(n_roads: int = TEST2_ROADS, seed: int = DEFAULT_SUITE_SEED, *, tile_angles: str = "cumulative") -> list[Test2Trial]:
+def test2_suite(n_roads: int = TEST2_ROADS, seed: int = DEFAULT_SUITE_SEED, *, tile_angles: str = DEFAULT_TILE_ANGLES) -> list[Test2Trial]:
     """The trials of Test II: all 30 ordered (road, ground) pairs of the six textures ×
     ``n_roads`` evolution-style roads (paper: 75, so 2250 trials), heading 0; ``tile_angles``:
     the evaluated runs' reading of a road's angles."""
@@ -196,7 +196,7 @@ def suite_tile_angles(agents: list[Agent]) -> str:
         (r1, a1), (r2, a2) = list(seen.items())[:2]
         raise UsageError(f"the agents' runs read road tile angles differently ({a1.label}: environments.tile_angles = "
                          f"{r1!r}; {a2.label}: {r2!r}), so no one suite serves them all: test them separately")
-    return next(iter(seen), ExperimentConfig().environments.tile_angles)
+    return next(iter(seen), DEFAULT_TILE_ANGLES)
 
 
 # --- running agents on a suite -------------------------------------------------------------

@@ -11,7 +11,7 @@ import numpy as np
 
 from roadevo.camera.camera import Camera
 from roadevo.errors import TextureError
-from roadevo.scene.road import Road, load_road, random_road
+from roadevo.scene.road import DEFAULT_TILE_ANGLES, Road, load_road, random_road
 from roadevo.scene.scenes import Scene, colour_scene, texture_scene
 from roadevo.trial.engine import TRACE_COLUMNS, Environment, TrialEngine, TrialSettings
 
@@ -25,7 +25,7 @@ def make_scene(scene: int | None = None, road_texture: str | None = None, ground
 
 
 def make_road(road_file: str | Path | None = None, road_seed: int | None = None, tiles: int = 20, bound_deg: float = 20.0,
-              tile_angles: str = "cumulative") -> Road:
+              tile_angles: str = DEFAULT_TILE_ANGLES) -> Road:
     """The road of a file, or a random road as evolution draws them (first bend left)."""
     if road_file:
         return load_road(road_file)

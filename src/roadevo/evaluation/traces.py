@@ -18,7 +18,7 @@ from roadevo.evaluation import postevaluation as pe
 from roadevo.evaluation.agents import Agent, run_config
 from roadevo.evaluation.replay import make_road, make_scene, replay
 from roadevo.evolution.run import trial_settings
-from roadevo.scene.road import Road
+from roadevo.scene.road import DEFAULT_TILE_ANGLES, Road
 from roadevo.scene.scenes import Scene, colour_scene
 from roadevo.trial.engine import Environment, TrialEngine, TrialSettings
 
@@ -54,7 +54,7 @@ class Shape:
     """(scene, start heading in degrees, noise seed) per trial."""
 
 
-def test1_shapes(tile_angles: str = "cumulative") -> tuple[list[Shape], int]:
+def test1_shapes(tile_angles: str = DEFAULT_TILE_ANGLES) -> tuple[list[Shape], int]:
     """The 15 road shapes of Test I with their trials, and the steps per trial: the
     post-evaluation suite (same roads and noise seeds as ``roadevo test1``) for runs whose
     ``environments.tile_angles`` is ``tile_angles``."""

@@ -28,6 +28,8 @@ TILE_ANGLE_READINGS = ("cumulative", "absolute")
 tile turned by its draw from the last tile's heading (READING.md; the "total angle" the paper
 stores), or 'absolute', each tile's heading the draw itself, off the first tile's 0° (a road
 that wanders about a straight line, as "pointing up to 20° from the centre line" reads)."""
+DEFAULT_TILE_ANGLES = TILE_ANGLE_READINGS[0]
+"""READING.md's reading, the package default (``environments.tile_angles``)."""
 
 
 @dataclass(frozen=True)
@@ -76,7 +78,7 @@ def random_road(
     tile_size: float = TILE_SIZE_M,
     spacing: float = SPACING_FRACTION,
     *,
-    tile_angles: str = "cumulative",
+    tile_angles: str = DEFAULT_TILE_ANGLES,
 ) -> Road:
     """The paper's generator: an angle drawn from U(-bound, +bound) per tile after the first,
     read as ``tile_angles`` says (:data:`TILE_ANGLE_READINGS`): by default the heading changes
