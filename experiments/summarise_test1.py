@@ -8,7 +8,10 @@ runs' best Test I success; and its count of runs solving all three against the p
         docs/results/screen/runs/lab/seed-* --test1 docs/results/test1 --out docs/results/lab-2000
 
 A run's Test I is its own RUN/test1/ (as `roadevo campaign` post-steps write it) or, for runs
-tested together, the --test1 directory whose test1.csv has the run's rows. A run's reading is the
+tested together, the --test1 directory whose test1.csv has the run's rows; a run that a --retest
+directory's postevaluation.json names (by its path, as `roadevo test1` was given it) is judged
+by that directory's rows instead, e.g. the same agents on another reading's Test I
+(`roadevo test1 --tile-angles`). A run's reading is the
 file of experiments/readings/ whose gene ranges, selection, noise amplitude, start heading and
 reading of tile angles its config.toml has, or for runs inside a folder given as ``--group NAME=FOLDER`` that NAME (runs of
 one reading that differ in something else, such as a campaign's variant).
@@ -24,6 +27,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import json
 import statistics
 from pathlib import Path
 
@@ -67,10 +71,24 @@ def test2_of(run: Path, agent: str) -> float | str:
         return test2_success_pct(list(csv.DictReader(f))).get(agent, "")
 
 
+def retested_runs(directories: list[Path]) -> dict[Path, list[dict]]:
+    """The Test I rows of each run that these `roadevo test1` output directories tested, by the
+    run's resolved path (from postevaluation.json; its rows are keyed by the run's label)."""
+    out: dict[Path, list[dict]] = {}
+    for d in directories:
+        info = json.loads((d / "postevaluation.json").read_text())
+        path_of = {run_label(Path(a["run"])): Path(a["run"]).resolve() for a in info["agents"] if a["run"] is not None}
+        for row in read_trials_csv(d / "test1.csv"):
+            out.setdefault(path_of[str(row["run"])], []).append(row)
+    return out
+
+
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("runs", nargs="+", type=Path, help="run directories")
     ap.add_argument("--test1", type=Path, action="append", default=[], help="a `roadevo test1` output directory holding some of the runs")
+    ap.add_argument("--retest", type=Path, action="append", default=[],
+                    help="a `roadevo test1` output directory whose runs are judged by its rows instead of their own Test I")
     ap.add_argument("--baseline", default="first", help="the reading every other is compared with (default: first)")
     ap.add_argument("--group", action="append", default=[], metavar="NAME=FOLDER",
                     help="runs inside FOLDER are the group NAME instead of their reading (repeatable)")
@@ -86,13 +104,17 @@ def main(argv=None) -> None:
     for d in args.test1:
         for row in read_trials_csv(d / "test1.csv"):
             shared.setdefault(str(row["run"]), []).append(row)
+    retested = retested_runs(args.retest)
     rows, trials_of = [], {}
     for run in args.runs:
         own = run / "test1" / "test1.csv"
         label = run_label(run)
-        if not own.exists() and label not in shared:
+        if run.resolve() in retested:
+            trials = retested[run.resolve()]
+        elif not own.exists() and label not in shared:
             raise SystemExit(f"{run}: no Test I: neither {own} nor rows of run {label} in any --test1 directory")
-        trials = read_trials_csv(own) if own.exists() else shared[label]
+        else:
+            trials = read_trials_csv(own) if own.exists() else shared[label]
         reading = next((name for name, folder in groups if folder in run.resolve().parents), None) or reading_of(run)
         row = run_outcome(reading, int(load_config(run / "config.toml").seed), run, trials)
         rows.append(row | {"test1_agents": len({t["agent"] for t in trials}), "test1_agents_meeting_rule": agents_meeting_the_rule(trials),

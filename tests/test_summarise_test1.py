@@ -76,3 +76,28 @@ def test_each_reading_file_is_told_apart_from_every_other_by_what_it_fixes():
     script = load_experiment("summarise_test1")
     keys = {path.stem: script.reading_key(script.load_config(path)) for path in sorted(script.READINGS.glob("*.toml"))}
     assert len(set(keys.values())) == len(keys) and "lab-absolute-angles" in keys
+
+
+def test_a_retest_directory_judges_the_runs_it_names_instead_of_their_own_test1(tmp_path):
+    """--retest: run 113's agents 'tested again' (here: every trial a success) replace its own
+    Test I; run 111, not named there, keeps its own."""
+    import json
+
+    script = load_experiment("summarise_test1")
+    retest = tmp_path / "retest"
+    retest.mkdir()
+    with open(RUNS[1] / "test1" / "test1.csv", newline="") as f:
+        own = list(csv.DictReader(f))
+    first_agent = own[0]["agent"]
+    rows = [r | {"agent": "113-7", "generation": "7", "success": "1", "tiles_traversed_pct": "100.0"}
+            for r in own if r["agent"] == first_agent]
+    with open(retest / "test1.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    (retest / "postevaluation.json").write_text(json.dumps({"agents": [{"label": "113-7", "run": str(RUNS[1]), "generation": 7}]}))
+    script.main([*map(str, RUNS), "--retest", str(retest), "--baseline", "lab", "--out", str(tmp_path / "out")])
+    with open(tmp_path / "out" / "runs.csv", newline="") as f:
+        by_seed = {r["seed"]: r for r in csv.DictReader(f)}
+    assert (by_seed["113"]["test1_agent"], by_seed["113"]["solves_all_scenes"], by_seed["113"]["test1_agents"]) == ("113-7", "1", "1")
+    assert by_seed["111"]["test1_agents"] == "100" and by_seed["111"]["solves_all_scenes"] == "0"
