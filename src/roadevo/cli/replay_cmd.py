@@ -46,7 +46,7 @@ def environment_from_args(args, cfg):
         raise ConfigError(f"--steps must be >= 1, got {args.steps}")
     scene = make_scene(args.scene, args.road_texture, args.ground_texture, cfg.environments.texture_seed)
     road = make_road(args.road, args.road_seed, cfg.environments.tiles, cfg.environments.bound_deg,
-                     cfg.environments.tile_angles)
+                     tile_angles=cfg.environments.tile_angles)
     return scene, road
 
 

@@ -32,7 +32,7 @@ def colour_weight_trials(agent: Agent, road_seed: int = 0, heading_deg: float = 
     cfg = run_config(agent)
     settings = trial_settings(cfg)
     road = make_road(None, road_seed, cfg.environments.tiles, cfg.environments.bound_deg,
-                     cfg.environments.tile_angles)
+                     tile_angles=cfg.environments.tile_angles)
     trials = []
     for s in scenes:
         scene = make_scene(s, None, None, cfg.environments.texture_seed)
