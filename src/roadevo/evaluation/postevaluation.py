@@ -196,7 +196,7 @@ def suite_tile_angles(agents: list[Agent]) -> str:
         (r1, a1), (r2, a2) = list(seen.items())[:2]
         raise UsageError(f"the agents' runs read road tile angles differently ({a1.label}: environments.tile_angles = "
                          f"{r1!r}; {a2.label}: {r2!r}), so no one suite serves them all: test them separately, or on one reading's suite "
-                         f"(roadevo test1 --tile-angles)")
+                         "(roadevo test1 --tile-angles)")
     return next(iter(seen), DEFAULT_TILE_ANGLES)
 
 
