@@ -53,10 +53,16 @@ def _png(path):
         assert im.format == "PNG" and im.size[0] > 300
 
 
-def test_test1_records_the_suites_tile_angle_reading_and_takes_another_on_request(tiny_run, test1_out, tmp_path):
+def test_test1_records_the_suites_tile_angle_reading_and_takes_another_on_request(tiny_run, test1_out, tmp_path, monkeypatch):
+    from roadevo.analysis import postevaluation_files
+
     assert json.loads((test1_out / "postevaluation.json").read_text())["tile_angles"] == "cumulative"  # the run's
+    asked = []
+    suite = postevaluation_files.test1_suite
+    monkeypatch.setattr(postevaluation_files, "test1_suite", lambda **kw: asked.append(kw) or suite(**kw))
     out = tmp_path / "absolute"
     assert main(["test1", str(tiny_run), "--top", "1", "--tile-angles", "absolute", "--out", str(out), "--quiet"]) == 0
+    assert asked == [{"tile_angles": "absolute"}]  # the trials themselves are drawn by the asked reading
     assert json.loads((out / "postevaluation.json").read_text())["tile_angles"] == "absolute"
     assert len(_rows(out / "test1.csv")) == 225
 

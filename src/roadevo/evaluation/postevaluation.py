@@ -183,14 +183,21 @@ def test2_suite(n_roads: int = TEST2_ROADS, seed: int = DEFAULT_SUITE_SEED, *, t
     return trials
 
 
-def suite_tile_angles(agents: list[Agent]) -> str:
-    """The reading of a road's tile angles (``environments.tile_angles``) that the agents' runs
-    share, by which a test draws its random roads: every agent of one test faces the same trials."""
-    seen: dict[str, Agent] = {}
+def run_configs(agents: list[Agent]) -> dict[Path | None, ExperimentConfig]:
+    """The config of each agent's run, read once per run directory."""
     configs: dict[Path | None, ExperimentConfig] = {}
     for agent in agents:
         if agent.run_dir not in configs:
             configs[agent.run_dir] = run_config(agent)
+    return configs
+
+
+def suite_tile_angles(agents: list[Agent]) -> str:
+    """The reading of a road's tile angles (``environments.tile_angles``) that the agents' runs
+    share, by which a test draws its random roads: every agent of one test faces the same trials."""
+    seen: dict[str, Agent] = {}
+    configs = run_configs(agents)
+    for agent in agents:
         seen.setdefault(configs[agent.run_dir].environments.tile_angles, agent)
     if len(seen) > 1:
         (r1, a1), (r2, a2) = list(seen.items())[:2]
@@ -257,11 +264,9 @@ def evaluate_agents(agents: list[Agent], trials: list, sensor_preset: str | None
     once for all of them (building maps costs more than running one agent). ``progress``:
     the description of a progress bar over agents, or None for no bar.
     """
-    configs: dict[Path | None, ExperimentConfig] = {}
+    configs = run_configs(agents)
     groups: dict[tuple, list[int]] = {}
     for i, agent in enumerate(agents):
-        if agent.run_dir not in configs:
-            configs[agent.run_dir] = run_config(agent)
         cfg = configs[agent.run_dir]
         key = (postevaluation_settings(cfg, sensor_preset), cfg.camera, cfg.environments.texture_seed)
         groups.setdefault(key, []).append(i)
