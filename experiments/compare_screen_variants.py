@@ -38,6 +38,7 @@ from pathlib import Path
 import numpy as np
 
 from roadevo.analysis.postevaluation_files import FIGURE4_CSV, POSTEVALUATION_JSON
+from roadevo.campaigns.campaign import listing_run_dir
 from roadevo.campaigns.post_steps import TEST1_DIR, TEST2_DIR
 from roadevo.evaluation.outcomes import fisher_exact_test, format_p_value, rank_sum_test, sign_test, wilson_interval
 from roadevo.evolution.rundir import GENERATIONS_FILE, read_generations
@@ -47,7 +48,8 @@ from roadevo.optim.restarts import FLAT_STD
 def read_runs(paths: list[Path], pool: bool = False, seeds: set[int] | None = None) -> dict[str, list[dict]]:
     """Runs by variant, in file order. A variant found in two files is refused (two campaigns
     may give one name to different configurations) unless ``pool``, where its runs are joined
-    and a seed found twice is refused instead. With ``seeds``, only those seeds' runs are read."""
+    and a seed found twice is refused instead. With ``seeds``, only those seeds' runs are read.
+    Each row's ``run_dir`` is returned as a path from here (runs.csv records it from its folder)."""
     variants: dict[str, list[dict]] = {}
     seen: dict[str, Path] = {}
     seen_runs: dict[tuple[str, str], Path] = {}
@@ -66,7 +68,8 @@ def read_runs(paths: list[Path], pool: bool = False, seeds: set[int] | None = No
                                  f"{seen_runs[v, row['seed']]}: give each run once")
             seen[v] = path
             seen_runs[v, row["seed"]] = path
-            variants.setdefault(v, []).append(row)
+            run = listing_run_dir(row, table=path)
+            variants.setdefault(v, []).append(row | {"run_dir": "" if run is None else str(run)})
     return variants
 
 

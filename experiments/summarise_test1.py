@@ -116,7 +116,7 @@ def main(argv=None) -> None:
         else:
             trials = read_trials_csv(own) if own.exists() else shared[label]
         reading = next((name for name, folder in groups if folder in run.resolve().parents), None) or reading_of(run)
-        row = run_outcome(reading, int(load_config(run / "config.toml").seed), run, trials)
+        row = run_outcome(reading, int(load_config(run / "config.toml").seed), run, trials, table_dir=args.out)
         rows.append(row | {"test1_agents": len({t["agent"] for t in trials}), "test1_agents_meeting_rule": agents_meeting_the_rule(trials),
                            "test2_success_pct": test2_of(run, row["test1_agent"])})
         trials_of.setdefault(reading, []).extend(trials)

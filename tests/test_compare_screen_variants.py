@@ -183,3 +183,20 @@ def test_no_paired_table_without_shared_seeds(tmp_path):
     b = write_runs(tmp_path / "b.csv", [("wide", 2, 1, 1, 10.0, 0)])
     assert script.main([str(a), str(b), "--out", str(tmp_path / "out")]) == 0
     assert not (tmp_path / "out" / "paired.md").exists()
+
+
+def test_run_folders_are_read_from_the_folder_of_their_runs_csv(tmp_path, monkeypatch):
+    """runs.csv names its runs relative to its own folder: the flat generations of a run are
+    found whatever the working directory."""
+    script = load_experiment("compare_screen_variants")
+    run = tmp_path / "campaign" / "lab" / "seed-1"
+    run.mkdir(parents=True)
+    (run / "generations.csv").write_text(
+        "generation,best_fitness,mean_fitness,std_fitness,seconds\n0,1,1,0.0,1\n1,2,1,5.0,1\n")
+    table = tmp_path / "campaign" / "so-far" / "runs.csv"
+    table.parent.mkdir()
+    table.write_text("variant,seed,run_dir\nlab,1,../lab/seed-1\nlab,2,\n")
+    monkeypatch.chdir(tmp_path)
+    one, none = script.read_runs([table])["lab"]
+    assert Path(one["run_dir"]).resolve() == run.resolve() and none["run_dir"] == ""
+    assert script.flat_generations(one) == 1 and script.flat_generations(none) is None

@@ -137,7 +137,7 @@ def test_so_far_aggregates_only_the_finished_runs_and_changes_nothing(tmp_path, 
     before = {p: p.stat().st_mtime_ns for p in out.glob("*/seed-*/*")}
     assert main(["campaign", str(spec_file), "--out", str(out), "--so-far"]) == 0
     assert "1 of 2 runs finished" in capsys.readouterr().out
-    assert [r["seed"] for r in csv.DictReader(open(out / "so-far" / "runs.csv"))] == ["4"]
+    assert [(r["seed"], r["run_dir"]) for r in csv.DictReader(open(out / "so-far" / "runs.csv"))] == [("4", "../dynamic/seed-4")]
     assert {p: p.stat().st_mtime_ns for p in out.glob("*/seed-*/*")} == before
     other = write_spec(tmp_path / "other.toml", {**spec, "base": {**BASE, "generations": 3}})
     assert main(["campaign", str(other), "--out", str(out), "--so-far"]) == 2
@@ -223,6 +223,7 @@ def test_post_steps_and_aggregate_of_one_run(tmp_path):
     assert (run / "test1" / "table2.md").exists() and (run / "test2" / "figure6.png").exists()
     [row] = list(csv.DictReader(open(out / "runs.csv")))
     assert row["test1_trials"] == "225" and row["solves_all_scenes"] == "0" and row["escaped"] == "0"
+    assert row["run_dir"] == "dynamic/seed-4"  # from runs.csv's folder: the tree reads the same elsewhere
     [agg] = list(csv.DictReader(open(out / "aggregate.csv")))
     assert agg["best_test1_run"] == "dynamic/seed-4" and agg["test1_runs"] == "1" and agg["solved"] == "0"
     assert (out / "aggregate.png").stat().st_size > 1000

@@ -14,6 +14,7 @@ be what the directory says they are. The post-steps of a run go into the run dir
 from __future__ import annotations
 
 import math
+import os
 import re
 import tomllib
 from dataclasses import asdict, dataclass, field
@@ -360,9 +361,23 @@ def mean_interval(values: list[float], bounds: tuple[float, float] = (-math.inf,
     return m, max(m - h, bounds[0]), min(m + h, bounds[1])
 
 
-def run_outcome(variant: str, seed: int, run: Path, test1_rows: list[dict] | None = None) -> dict:
-    """One row of runs.csv; the run's best Test I agent is taken from ``test1_rows`` (its rows of
-    a Test I trials file) or, when None, from the run's own ``test1/`` post-step."""
+def listed_run_dir(run: str | Path, *, table_dir: str | Path) -> str:
+    """A run's folder as a runs.csv in ``table_dir`` records it (its ``run_dir`` column):
+    relative to that folder, so that a results tree read from another place or machine still
+    finds its runs."""
+    return Path(os.path.relpath(Path(run).absolute(), Path(table_dir).absolute())).as_posix()
+
+
+def listing_run_dir(row: dict, *, table: str | Path) -> Path | None:
+    """The run folder named by a ``row`` of the runs.csv at ``table`` (None where it names none)."""
+    return Path(table).parent / row["run_dir"] if row.get("run_dir") else None
+
+
+def run_outcome(variant: str, seed: int, run: Path, test1_rows: list[dict] | None = None, *,
+                table_dir: str | Path) -> dict:
+    """One row of runs.csv, the table to be written in ``table_dir``; the run's best Test I agent
+    is taken from ``test1_rows`` (its rows of a Test I trials file) or, when None, from the run's
+    own ``test1/`` post-step."""
     from roadevo.analysis import tables
     from roadevo.evaluation.postevaluation import TEST1_SCENES
     from roadevo.evolution.rundir import read_generations
@@ -370,7 +385,7 @@ def run_outcome(variant: str, seed: int, run: Path, test1_rows: list[dict] | Non
     rows = read_generations(run)
     best = max(rows, key=lambda r: r["best_fitness"])
     outcome = records_outcome(rows)
-    row = {"variant": variant, "seed": seed, "run_dir": str(run), "generations": len(rows),
+    row = {"variant": variant, "seed": seed, "run_dir": listed_run_dir(run, table_dir=table_dir), "generations": len(rows),
            "best_fitness": best["best_fitness"], "best_generation": best["generation"],
            f"best_fitness_last{ESCAPE_WINDOW}": outcome.final_best, f"mean_fitness_last{ESCAPE_WINDOW}": outcome.final_mean,
            "escaped": int(outcome.escaped),
@@ -499,7 +514,7 @@ def write_aggregate(spec: CampaignSpec, out: Path, only: set[tuple[str, int]] | 
     from roadevo.analysis.tables import write_dicts
 
     dest = out if dest is None else dest
-    runs = [run_outcome(v, s, run_dir(out, v, s)) for v in spec.variants for s in spec.seeds
+    runs = [run_outcome(v, s, run_dir(out, v, s), table_dir=dest) for v in spec.variants for s in spec.seeds
             if only is None or (v, s) in only]
     aggregates = [variant_aggregate(v, [r for r in runs if r["variant"] == v]) for v in spec.variants]
     paths = (dest / RUNS_CSV, dest / AGGREGATE_CSV, dest / AGGREGATE_MD, dest / AGGREGATE_PNG)
