@@ -45,8 +45,10 @@ READINGS = Path(__file__).resolve().parent / "readings"
 
 
 def reading_key(cfg) -> tuple:
-    """What a reading file fixes: gene ranges, selection, noise amplitude, start heading, tile angles."""
-    return cfg.genes, cfg.ga.selection, cfg.trial.noise_amplitude, cfg.environments.start_heading_deg, cfg.environments.tile_angles
+    """What a reading file fixes: gene ranges, selection, noise amplitude, start heading, tile
+    angles, scene contrast."""
+    return (cfg.genes, cfg.ga.selection, cfg.trial.noise_amplitude, cfg.environments.start_heading_deg,
+            cfg.environments.tile_angles, cfg.environments.scene_contrast)
 
 
 def reading_of(run: Path) -> str:

@@ -94,7 +94,7 @@ def test_every_reading_file_writes_out_every_reading_option():
         assert set(data["genes"]) == {"weight_input", "weight_hidden", "weight_output", "bias_input", "bias_hidden",
                                       "bias_output", "tau", "gain"}, path.name
         assert "selection" in data["ga"] and "noise_amplitude" in data["trial"], path.name
-        assert {"start_heading_deg", "tile_angles"} <= set(data["environments"]), path.name
+        assert {"start_heading_deg", "tile_angles", "scene_contrast"} <= set(data["environments"]), path.name
     lab, heading_0 = load_config(READINGS / "lab.toml"), load_config(READINGS / "lab-heading-0.toml")
     assert heading_0.environments.start_heading_deg == 0.0 and lab.environments.start_heading_deg == 30.0
     assert dataclasses.replace(heading_0, environments=dataclasses.replace(heading_0.environments, start_heading_deg=30.0)) == lab
@@ -116,6 +116,14 @@ def test_the_absolute_tile_angle_reading_is_the_lab_reading_but_for_the_roads():
     assert dataclasses.replace(absolute, environments=lab.environments) == lab
     with pytest.raises(ConfigError, match="x.toml: 'environments.tile_angles' = 'relative' is not one of 'cumulative', 'absolute'"):
         config_from_dict({"environments": {"tile_angles": "relative"}}, "x.toml")
+
+
+def test_the_high_contrast_reading_is_the_lab_reading_but_for_the_scenes_contrast():
+    lab, high = load_config(READINGS / "lab.toml"), load_config(READINGS / "lab-high-contrast.toml")
+    assert (lab.environments.scene_contrast, high.environments.scene_contrast) == (0.2, 0.6)
+    assert dataclasses.replace(high, environments=lab.environments) == lab
+    with pytest.raises(ConfigError, match="x.toml: 'environments.scene_contrast' = 1.5"):
+        config_from_dict({"environments": {"scene_contrast": 1.5}}, "x.toml")
 
 
 def test_legacy_and_per_layer_keys_together_are_refused():

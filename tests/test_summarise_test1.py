@@ -72,10 +72,11 @@ def test_a_run_without_test2_has_an_empty_test2_cell(tmp_path):
 
 def test_each_reading_file_is_told_apart_from_every_other_by_what_it_fixes():
     """reading_of names a run by its reading file: no two files may look alike (e.g. lab and
-    lab-absolute-angles differ only in environments.tile_angles)."""
+    lab-absolute-angles differ only in environments.tile_angles, lab and lab-high-contrast in
+    environments.scene_contrast)."""
     script = load_experiment("summarise_test1")
     keys = {path.stem: script.reading_key(script.load_config(path)) for path in sorted(script.READINGS.glob("*.toml"))}
-    assert len(set(keys.values())) == len(keys) and "lab-absolute-angles" in keys
+    assert len(set(keys.values())) == len(keys) and {"lab-absolute-angles", "lab-high-contrast"} <= set(keys)
 
 
 def test_a_retest_directory_judges_the_runs_it_names_instead_of_their_own_test1(tmp_path):

@@ -90,7 +90,7 @@ def evaluate_test1(genomes: np.ndarray, *, config: ExperimentConfig | None = Non
     cfg = config or ExperimentConfig()
     suite = test1_suite(tile_angles=cfg.environments.tile_angles) if trials is None else trials
     return evaluate_genomes(genomes, suite, postevaluation_settings(cfg),
-                            cfg.camera, cfg.environments.texture_seed)
+                            cfg.camera, cfg.environments.texture_seed, scene_contrast=cfg.environments.scene_contrast)
 
 
 def evaluate_test2(genomes: np.ndarray, *, config: ExperimentConfig | None = None, trials: list | None = None,

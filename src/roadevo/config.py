@@ -23,6 +23,7 @@ from roadevo.optim import OPTIMIZER_NAMES, OptimizerConfig
 from roadevo.optim.ga_operators import SELECTION_SCHEMES, GAParams
 from roadevo.robot.kinematics import RobotParams
 from roadevo.scene.road import DEFAULT_TILE_ANGLES, ON_ROAD_RADIUS_M, TILE_ANGLE_READINGS
+from roadevo.scene.texture import DEFAULT_SCENE_CONTRAST
 from roadevo.trial.engine import PERCEPTION_MODES
 from roadevo.trial.fitness import FitnessParams
 
@@ -47,6 +48,10 @@ class EnvironmentConfig:
     """Start heading drawn from U(−x, +x) relative to the first tile."""
     texture_seed: int = 0
     """Seed of the procedural textures (fixed: the scenes' look does not change between generations)."""
+    scene_contrast: float = DEFAULT_SCENE_CONTRAST
+    """H − L of Table 1, which the paper does not give: each informative channel's road/ground
+    difference in the colour scenes (H and L lie symmetric about the noise channel's mean 0.5).
+    Test I's colour scenes follow the evaluated run's value."""
 
 
 @dataclass(frozen=True)
@@ -113,6 +118,7 @@ RANGES: dict[str, tuple[float, float]] = {
     "environments.bound_deg": (0.0, 180.0),
     "environments.start_heading_deg": (0.0, 180.0),
     "environments.texture_seed": (0, 2**63 - 1),
+    "environments.scene_contrast": (0.0, 1.0),
     "trial.max_steps": (1, 10**6),
     "trial.on_road_radius_m": (0.01, 100.0),
     "trial.noise_amplitude": (0.0, 1.0),

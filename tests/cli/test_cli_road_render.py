@@ -100,6 +100,14 @@ def test_render_camera_image_and_grids(tmp_path, capsys):
     assert data["sensor_preset"] == "standard"  # evolution's sensor in the colour scenes
 
 
+def test_render_a_colour_scene_at_another_contrast(tmp_path, capsys):
+    png = tmp_path / "view.png"
+    assert run(capsys, "render", "--scene", 2, "--scene-contrast", 0.6, "--road-seed", 3, "--pose", "1.0,0.2,10", "--out", png)[0] == 0
+    road = random_road(np.random.default_rng(3), 20, 20.0, "left")
+    image = render(colour_scene(2, 0, 0.6), road, [[1.0, 0.2, np.radians(10)]])[0]
+    np.testing.assert_array_equal(np.asarray(Image.open(png)), np.round(np.clip(image, 0, 1) * 255).astype(np.uint8))
+
+
 def test_render_grids_of_a_texture_scene_use_the_precise_sensor(tmp_path, capsys):
     grid = tmp_path / "grid.json"
     args = ["render", "--road-texture", "grass", "--ground-texture", "sand", "--road-seed", 4, "--pose", "2.0,0.3,-20", "--grid-json", grid]
@@ -184,6 +192,8 @@ def test_render_gallery(tmp_path, capsys):
         (["--pose", "a,b,c"], "--pose must be X,Y,HEADING_DEG"),
         (["--pose", "1,2,inf"], "--pose must be X,Y,HEADING_DEG"),
         (["--annotate"], "--annotate only applies to --top-down"),
+        (["--road-texture", "sand", "--ground-texture", "grass", "--scene-contrast", "0.6"], "--scene-contrast applies to the colour scenes"),
+        (["--scene-contrast", "1.5"], "scene contrast 1.5: expected H - L in [0, 1]"),
     ],
 )
 def test_render_bad_inputs(tmp_path, capsys, argv, message):

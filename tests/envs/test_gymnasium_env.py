@@ -88,12 +88,23 @@ def test_render_and_step_before_reset_say_to_reset():
     (dict(scene=4), "scene must be a colour scene"), (dict(perception="hsv"), "unknown perception"),
     (dict(roads=0), "roads must be >= 1"), (dict(scene=1, textures=("sand", "grass")), "either scene"),
     (dict(textures=("sand",)), "textures must be"), (dict(max_steps=0), "max_steps \\(an episode length\\)"),
+    (dict(scene_contrast=1.5), "scene contrast 1.5: expected H - L in \\[0, 1\\]"),
 ])
 def test_bad_arguments_are_named(kwargs, match):
     from roadevo.envs.gymnasium_env import RoadFollowingEnv
 
     with pytest.raises(ValueError, match=match):
         RoadFollowingEnv(**kwargs)
+
+
+def test_the_colour_scenes_take_the_configs_contrast():
+    from roadevo.envs.gymnasium_env import RoadFollowingEnv
+    from roadevo.envs.vector_env import RoadFollowingVectorEnv
+
+    assert RoadFollowingEnv(scene=2).scenes == (colour_scene(2),)
+    assert RoadFollowingEnv(scene=2, scene_contrast=0.6).scenes == (colour_scene(2, 0, 0.6),)
+    assert RoadFollowingVectorEnv(2, scene=(1, 3), scene_contrast=0.6, roads=1).scenes == (
+        colour_scene(1, 0, 0.6), colour_scene(3, 0, 0.6))
 
 
 def test_reset_options_are_checked_and_textures_have_no_noise():

@@ -11,6 +11,7 @@ from roadevo.errors import RunDirError, UsageError
 from roadevo.evaluation import postevaluation as pe
 from roadevo.evaluation.agents import Agent
 from roadevo.evolution.run import draw_environments
+from roadevo.scene.scenes import colour_scene
 from roadevo.scene.texture import TEXTURE_NAMES
 
 
@@ -81,6 +82,28 @@ def test_one_test_serves_runs_of_one_tile_angle_reading_only(tmp_path):
     assert pe.suite_tile_angles([Agent(np.full(243, 0.5), "genome-file")]) == "cumulative"
     with pytest.raises(UsageError, match="cumulative-0: environments.tile_angles = 'cumulative'; absolute-0: 'absolute'"):
         pe.suite_tile_angles(agents)
+
+
+def test_each_agent_is_tested_in_the_scene_contrast_of_its_own_run(tmp_path, monkeypatch):
+    """Test I's colour scenes are those the run evolved in: agents of runs with another
+    ``environments.scene_contrast`` are evaluated apart, each in its own."""
+    agents = []
+    for name, contrast in (("default", 0.2), ("high", 0.6), ("high-too", 0.6)):
+        d = tmp_path / name
+        d.mkdir()
+        (d / "config.toml").write_text(f"[environments]\nscene_contrast = {contrast}\n")
+        agents.append(Agent(np.full(243, 0.5), f"{name}-0", d, 0))
+    seen, real = [], pe.evaluate_genomes
+
+    def spy(genomes, trials, *args, scene_contrast, **kwargs):
+        seen.append((len(genomes), scene_contrast, trials[0].environment(0, scene_contrast).scene))
+        return real(genomes, trials, *args, scene_contrast=scene_contrast, **kwargs)
+
+    monkeypatch.setattr(pe, "evaluate_genomes", spy)
+    trials = pe.test1_suite()[:1]
+    pe.evaluate_agents(agents, trials)
+    assert [(n, c) for n, c, _ in seen] == [(1, 0.2), (2, 0.6)]
+    assert seen[1][2] is colour_scene(trials[0].scene, 0, 0.6) and seen[0][2] is colour_scene(trials[0].scene)
 
 
 def test_test1_start_headings_are_relative_to_the_first_tile():

@@ -10,6 +10,7 @@ from helpers import SMALL_RUN as SMALL
 from helpers import assert_same_records, assert_same_run, deterministic_columns, kill_9_mid_run, reproduces, roadevo_command
 from roadevo.config import ExperimentConfig, config_from_dict, load_config, replace
 from roadevo.evolution.run import draw_environments, evolve
+from roadevo.scene.scenes import colour_scene
 
 
 def test_same_seed_same_files(tmp_path):
@@ -65,6 +66,15 @@ def test_evolution_draws_its_roads_by_the_configs_tile_angle_reading():
         c, a = draw_environments(cumulative, generation), draw_environments(absolute, generation)
         assert [e.noise_seed for e in c] == [e.noise_seed for e in a] and [e.start_heading for e in c] == [e.start_heading for e in a]
         np.testing.assert_allclose(np.diff(c[0].road.headings), a[0].road.headings[1:], atol=1e-14)
+
+
+def test_evolution_shows_its_roads_in_the_configs_scene_contrast():
+    high = config_from_dict({**SMALL, "environments": {**SMALL.get("environments", {}), "scene_contrast": 0.6}})
+    default, contrasted = draw_environments(config_from_dict(SMALL), 3), draw_environments(high, 3)
+    assert [e.noise_seed for e in default] == [e.noise_seed for e in contrasted]
+    for d, c in zip(default, contrasted):
+        number = int(d.scene.name.removeprefix("scene"))
+        assert d.scene is colour_scene(number) and c.scene is colour_scene(number, 0, 0.6)
 
 
 def test_refuses_to_overwrite_and_resume_needs_a_run(tmp_path):

@@ -10,6 +10,7 @@ from roadevo.errors import TextureError
 from roadevo.scene.road import random_road
 from roadevo.scene.scenes import Scene, colour_scene
 from roadevo.scene.texture import (
+    DEFAULT_SCENE_CONTRAST,
     FADE_END_M,
     FADE_START_M,
     TABLE1,
@@ -18,6 +19,7 @@ from roadevo.scene.texture import (
     image_texture,
     named_texture,
     resolve_texture,
+    scene_channel_values,
     scene_texture,
 )
 from roadevo.scene.world_map import build_world_maps
@@ -77,6 +79,25 @@ def test_any_fixed_pair_of_channels_fails_in_some_scene():
     for a, b in itertools.combinations(range(3), 2):
         mixes = [abs(by_scene[s][a] + by_scene[s][b]) / 2 for s in (1, 2, 3)]
         assert min(mixes) < 0.01
+
+
+def test_the_scene_contrast_sets_h_and_l_about_the_noise_mean_and_leaves_the_grain():
+    """environments.scene_contrast = H − L: the default 0.6 / 0.4, and at 0.6 H = 0.8 and
+    L = 0.2; the grain, the fade and the noise channel's 0.5 are those of the default."""
+    assert scene_channel_values(1, "road") == pytest.approx((0.5, 0.4, 0.6))  # Table 1: N, L, H
+    assert scene_channel_values(1, "ground") == pytest.approx((0.5, 0.6, 0.4))
+    assert scene_channel_values(2, "road", 0.6) == pytest.approx((0.8, 0.5, 0.2))  # H, N, L
+    assert scene_channel_values(3, "ground", 0.0) == pytest.approx((0.5, 0.5, 0.5))
+    for surface in ("road", "ground"):
+        default, high = scene_texture(2, surface), scene_texture(2, surface, 0, 0.6)
+        assert np.array_equal(default.rgba[..., 3], high.rgba[..., 3])
+        shift = high.rgba[..., :3] - default.rgba[..., :3]
+        sign = np.array([1.0, 0.0, -1.0]) * (1 if surface == "road" else -1)  # scene 2 road: H, N, L
+        assert np.allclose(shift, 0.2 * sign, atol=1e-6)  # no texel clips at 0.6: the grain is < 0.2
+    assert DEFAULT_SCENE_CONTRAST == 0.2 and colour_scene(1) is colour_scene(1, 0, DEFAULT_SCENE_CONTRAST)
+    assert not np.array_equal(colour_scene(1, 0, 0.6).road.rgba, colour_scene(1).road.rgba)
+    with pytest.raises(TextureError, match="scene contrast 1.2: expected H - L in \\[0, 1\\]"):
+        scene_texture(1, "road", 0, 1.2)
 
 
 def test_road_alpha_fades_over_the_tile_sides():

@@ -15,7 +15,7 @@ from roadevo.camera.sensor import PRESETS, FastSensor, build_sensor_maps
 from roadevo.errors import OutputError, UsageError
 from roadevo.scene.road import Road, load_road, random_road
 from roadevo.scene.scenes import Scene, colour_scene, texture_scene
-from roadevo.scene.texture import TEXTURE_NAMES, named_texture
+from roadevo.scene.texture import DEFAULT_SCENE_CONTRAST, TEXTURE_NAMES, named_texture
 
 EPILOG = """\
 The road is either a road file (see `roadevo road`) or a random road of 20 tiles, turns
@@ -56,6 +56,10 @@ def register(subparsers) -> None:
         "--ground-texture",
         metavar="NAME|FILE",
         help="ground surface, tiled every 2.56 m: a texture name as for --road-texture, or a PNG/JPEG file; needs --road-texture",
+    )
+    look.add_argument(
+        "--scene-contrast", type=float, metavar="C",
+        help=f"with a colour scene: H - L of Table 1, in [0, 1] (the config's environments.scene_contrast; default {DEFAULT_SCENE_CONTRAST})",
     )
     where = p.add_argument_group("road (default: --road-seed 0)").add_mutually_exclusive_group()
     where.add_argument("--road", type=Path, metavar="FILE.json", help="road file, as written by `roadevo road`")
@@ -101,6 +105,8 @@ def choose_scene(args) -> Scene:
     if args.scene is not None and any(textures):
         raise UsageError("give either --scene or --road-texture/--ground-texture, not both")
     if any(textures):
+        if args.scene_contrast is not None:
+            raise UsageError("--scene-contrast applies to the colour scenes, not to --road-texture/--ground-texture")
         if not all(textures):
             missing = "--ground-texture" if args.road_texture else "--road-texture"
             raise UsageError(f"{missing} is missing: a texture scene needs both --road-texture and --ground-texture")
@@ -108,7 +114,8 @@ def choose_scene(args) -> Scene:
     number = "1" if args.scene is None else args.scene.strip()
     if number not in ("1", "2", "3"):
         raise UsageError(f"unknown scene {args.scene!r}: --scene must be 1, 2 or 3")
-    return colour_scene(int(number))
+    contrast = DEFAULT_SCENE_CONTRAST if args.scene_contrast is None else args.scene_contrast
+    return colour_scene(int(number), 0, contrast)
 
 
 def choose_road(args) -> Road:

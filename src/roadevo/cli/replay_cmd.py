@@ -44,7 +44,8 @@ def environment_from_args(args, cfg):
 
     if args.steps < 1:
         raise ConfigError(f"--steps must be >= 1, got {args.steps}")
-    scene = make_scene(args.scene, args.road_texture, args.ground_texture, cfg.environments.texture_seed)
+    scene = make_scene(args.scene, args.road_texture, args.ground_texture, cfg.environments.texture_seed,
+                       cfg.environments.scene_contrast)
     road = make_road(args.road, args.road_seed, cfg.environments.tiles, cfg.environments.bound_deg,
                      tile_angles=cfg.environments.tile_angles)
     return scene, road

@@ -145,6 +145,8 @@ class RoadFollowingEnv(gym.Env):
       these scenes have no noise channel. ``sensor_preset="precise"`` meets the sensor's
       fidelity contract in them.
     - ``texture_seed``: seed of the procedural textures (evolution's default 0).
+    - ``scene_contrast``: H − L of the colour scenes, each informative channel's road/ground
+      difference (evolution's default 0.2; as the config's ``environments.scene_contrast``).
     - ``roads``: the road pool, an int (that many evolution-style roads, 20 tiles, bends
       within ±20°, first bends alternating left and right, drawn from ``road_seed``), a Road
       or a list of Roads. Each (scene, road) world map is built once, on first use.
@@ -166,7 +168,8 @@ class RoadFollowingEnv(gym.Env):
     metadata = {"render_modes": ["rgb_array"], "render_fps": RENDER_FPS}
 
     def __init__(self, *, render_mode: str | None = None, scene=None, textures=None,
-                 texture_seed: int = EVOLUTION_ENVIRONMENTS.texture_seed, roads=ROAD_POOL, road_seed: int = 0,
+                 texture_seed: int = EVOLUTION_ENVIRONMENTS.texture_seed,
+                 scene_contrast: float = EVOLUTION_ENVIRONMENTS.scene_contrast, roads=ROAD_POOL, road_seed: int = 0,
                  perception: str = "rgb", sensor_preset: str = "standard", max_steps: int | None = None,
                  robot: RobotParams = RobotParams(), fitness: FitnessParams = FitnessParams(), camera: Camera = Camera(),
                  noise_amplitude: float = TrialSettings().noise_amplitude):
@@ -174,7 +177,7 @@ class RoadFollowingEnv(gym.Env):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         check_perception(perception)
         self.render_mode = render_mode
-        self.scene_keys, self.scenes = resolve_scenes(scene, textures, texture_seed)
+        self.scene_keys, self.scenes = resolve_scenes(scene, textures, texture_seed, scene_contrast)
         self.roads = resolve_roads(roads, road_seed)
         self.perception, self.sensor_preset = perception, sensor_preset
         self.max_steps = effective_max_steps(max_steps=max_steps)

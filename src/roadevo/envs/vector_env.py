@@ -52,7 +52,8 @@ class RoadFollowingVectorEnv(VectorEnv):
     metadata = {"render_modes": ["rgb_array"], "render_fps": RENDER_FPS, "autoreset_mode": AutoresetMode.NEXT_STEP}
 
     def __init__(self, num_envs: int = 1, *, render_mode: str | None = None, scene=None, textures=None,
-                 texture_seed: int = EVOLUTION_ENVIRONMENTS.texture_seed, roads=ROAD_POOL, road_seed: int = 0,
+                 texture_seed: int = EVOLUTION_ENVIRONMENTS.texture_seed,
+                 scene_contrast: float = EVOLUTION_ENVIRONMENTS.scene_contrast, roads=ROAD_POOL, road_seed: int = 0,
                  perception: str = "rgb", sensor_preset: str = "standard", max_steps: int | None = None,
                  max_episode_steps: int | None = None, robot: RobotParams = RobotParams(), fitness: FitnessParams = FitnessParams(),
                  camera: Camera = Camera(), noise_amplitude: float = TrialSettings().noise_amplitude):
@@ -63,7 +64,7 @@ class RoadFollowingVectorEnv(VectorEnv):
         check_perception(perception)
         self.num_envs = int(num_envs)
         self.render_mode = render_mode
-        self.scene_keys, self.scenes = resolve_scenes(scene, textures, texture_seed)
+        self.scene_keys, self.scenes = resolve_scenes(scene, textures, texture_seed, scene_contrast)
         self.roads = resolve_roads(roads, road_seed)
         self.perception, self.sensor_preset, self.camera = perception, sensor_preset, camera
         self.max_steps = effective_max_steps(max_steps=max_steps, max_episode_steps=max_episode_steps)

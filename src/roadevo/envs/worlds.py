@@ -35,10 +35,12 @@ RESET_OPTIONS = ("scene", "road", "heading_deg", "noise_seed")
 """The keys ``reset(options=...)`` accepts (a vector environment also takes ``reset_mask``)."""
 
 
-def resolve_scenes(scene, textures, texture_seed: int) -> tuple[tuple, tuple[Scene, ...]]:
+def resolve_scenes(scene, textures, texture_seed: int,
+                   scene_contrast: float = EVOLUTION_ENVIRONMENTS.scene_contrast) -> tuple[tuple, tuple[Scene, ...]]:
     """(keys, scenes): the colour scenes ``scene`` (a number 1-3, a sequence of them, or None
-    for all three) or, if ``textures`` is given, the texture scenes of its (road, ground)
-    pairs (one pair or a sequence). A key is what ``options["scene"]`` names a scene by."""
+    for all three; H − L = ``scene_contrast``) or, if ``textures`` is given, the texture scenes
+    of its (road, ground) pairs (one pair or a sequence). A key is what ``options["scene"]``
+    names a scene by."""
     if textures is not None:
         if scene is not None:
             raise ValueError("give either scene (colour scenes) or textures (texture scenes), not both")
@@ -51,7 +53,7 @@ def resolve_scenes(scene, textures, texture_seed: int) -> tuple[tuple, tuple[Sce
     if not numbers or not all(isinstance(s, (int, np.integer)) and int(s) in TABLE1 for s in numbers):
         raise ValueError(f"scene must be a colour scene number {tuple(TABLE1)}, a sequence of them, or None (all), got {scene!r}")
     keys = tuple(int(s) for s in numbers)
-    return keys, tuple(colour_scene(s, texture_seed) for s in keys)
+    return keys, tuple(colour_scene(s, texture_seed, scene_contrast) for s in keys)
 
 
 def _is_pair(value) -> bool:

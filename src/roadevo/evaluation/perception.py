@@ -68,7 +68,8 @@ def colour_strategy(agent: Agent, trials: list[Test1Trial] | None = None, chunk:
     buffer = MapBuffer()
     for start in range(0, len(trials), chunk):
         part = trials[start : start + chunk]
-        engine = TrialEngine([t.environment(cfg.environments.texture_seed) for t in part], settings, cfg.camera, buffer)
+        engine = TrialEngine([t.environment(cfg.environments.texture_seed, cfg.environments.scene_contrast) for t in part],
+                             settings, cfg.camera, buffer)
         res = engine.run(agent.genome[None], trace=True)
         traces.extend(res.trace[0, :, :, WEIGHT_COLUMNS])
         steps.extend(res.steps[0])

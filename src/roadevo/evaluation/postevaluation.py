@@ -35,7 +35,7 @@ from roadevo.evolution.rundir import (BEST_GENOMES_FILE, CONFIG_FILE, best_genom
 from roadevo.robot.kinematics import RobotParams
 from roadevo.scene.road import DEFAULT_TILE_ANGLES, Road, bend_road, random_road, straight_road
 from roadevo.scene.scenes import colour_scene, texture_scene
-from roadevo.scene.texture import TEXTURE_NAMES
+from roadevo.scene.texture import DEFAULT_SCENE_CONTRAST, TEXTURE_NAMES
 from roadevo.scene.world_map import MapBuffer
 from roadevo.trial.engine import Environment, TrialEngine, TrialSettings
 from roadevo.trial.fitness import final_ranking_from
@@ -97,8 +97,8 @@ class Test1Trial:
     noise_seed: int
     road: Road
 
-    def environment(self, texture_seed: int) -> Environment:
-        return Environment(colour_scene(self.scene, texture_seed), self.road,
+    def environment(self, texture_seed: int, scene_contrast: float = DEFAULT_SCENE_CONTRAST) -> Environment:
+        return Environment(colour_scene(self.scene, texture_seed, scene_contrast), self.road,
                            float(self.road.headings[0] + math.radians(self.heading_deg)), self.noise_seed)
 
     def columns(self) -> dict:
@@ -118,8 +118,9 @@ class Test2Trial:
     noise_seed: int
     road: Road
 
-    def environment(self, texture_seed: int) -> Environment:
-        # texture scenes carry no noise channel: the seed is kept so the environment is complete
+    def environment(self, texture_seed: int, scene_contrast: float = DEFAULT_SCENE_CONTRAST) -> Environment:
+        # texture scenes carry no noise channel: the seed is kept so the environment is complete;
+        # their textures are named images, which the colour scenes' contrast does not touch
         return Environment(texture_scene(self.road_texture, self.ground_texture, texture_seed), self.road,
                            float(self.road.headings[0]), self.noise_seed)
 
@@ -235,9 +236,11 @@ def postevaluation_settings(cfg: ExperimentConfig, sensor_preset: str | None = N
 
 
 def evaluate_genomes(genomes: np.ndarray, trials: list, settings: TrialSettings, camera: Camera = Camera(),
-                     texture_seed: int = 0, chunk: int = ENV_CHUNK, on_chunk=None) -> Outcomes:
+                     texture_seed: int = 0, chunk: int = ENV_CHUNK, on_chunk=None, *,
+                     scene_contrast: float = DEFAULT_SCENE_CONTRAST) -> Outcomes:
     """Every genome (n, 243) on every trial, ``chunk`` environments per trial engine.
-    ``on_chunk(k)`` is called after each engine with the number of trials it ran."""
+    ``on_chunk(k)`` is called after each engine with the number of trials it ran;
+    ``scene_contrast``: H − L of the colour scenes (``environments.scene_contrast``)."""
     genomes = np.atleast_2d(genomes)
     shape = (genomes.shape[0], len(trials))
     reached = np.empty(shape, np.int64)
@@ -245,7 +248,7 @@ def evaluate_genomes(genomes: np.ndarray, trials: list, settings: TrialSettings,
     map_buffer = MapBuffer()  # chunks run one after another: each reuses the last one's map memory
     for start in range(0, len(trials), chunk):
         part = trials[start : start + chunk]
-        engine = TrialEngine([t.environment(texture_seed) for t in part], settings, camera, map_buffer)
+        engine = TrialEngine([t.environment(texture_seed, scene_contrast) for t in part], settings, camera, map_buffer)
         res = engine.run(genomes)
         reached[:, start : start + len(part)] = res.tiles_reached
         steps[:, start : start + len(part)] = res.steps
@@ -258,7 +261,8 @@ def evaluate_genomes(genomes: np.ndarray, trials: list, settings: TrialSettings,
 
 def evaluate_agents(agents: list[Agent], trials: list, sensor_preset: str | None = None,
                     progress: str | None = None) -> Outcomes:
-    """Each agent on every trial, with its own run's settings (perception, camera, textures).
+    """Each agent on every trial, with its own run's settings (perception, camera, textures,
+    the colour scenes' contrast).
 
     Agents whose runs share settings are run together, so each chunk's world maps are built
     once for all of them (building maps costs more than running one agent). ``progress``:
@@ -268,7 +272,7 @@ def evaluate_agents(agents: list[Agent], trials: list, sensor_preset: str | None
     groups: dict[tuple, list[int]] = {}
     for i, agent in enumerate(agents):
         cfg = configs[agent.run_dir]
-        key = (postevaluation_settings(cfg, sensor_preset), cfg.camera, cfg.environments.texture_seed)
+        key = (postevaluation_settings(cfg, sensor_preset), cfg.camera, cfg.environments.texture_seed, cfg.environments.scene_contrast)
         groups.setdefault(key, []).append(i)
     shape = (len(agents), len(trials))
     out = Outcomes(np.zeros(shape, bool), np.zeros(shape, np.int64), np.zeros(shape), np.zeros(shape, np.int64))
@@ -277,10 +281,10 @@ def evaluate_agents(agents: list[Agent], trials: list, sensor_preset: str | None
         # a group advances all its agents at once: the bar counts fractions of agents
         bar = tqdm(total=len(agents), desc=progress, dynamic_ncols=True,
                    bar_format="{l_bar}{bar}| {n:.1f}/{total_fmt} agents [{elapsed}<{remaining}]")
-    for (settings, camera, texture_seed), members in groups.items():
+    for (settings, camera, texture_seed, scene_contrast), members in groups.items():
         genomes = np.stack([agents[i].genome for i in members])
         step = (lambda k, m=len(members): bar.update(m * k / len(trials))) if bar else None
-        part = evaluate_genomes(genomes, trials, settings, camera, texture_seed, on_chunk=step)
+        part = evaluate_genomes(genomes, trials, settings, camera, texture_seed, on_chunk=step, scene_contrast=scene_contrast)
         for name in ("success", "tiles_reached", "traversed_pct", "steps"):
             getattr(out, name)[members] = getattr(part, name)
     if bar:

@@ -13,15 +13,18 @@ from roadevo.camera.camera import Camera
 from roadevo.errors import TextureError
 from roadevo.scene.road import DEFAULT_TILE_ANGLES, Road, load_road, random_road
 from roadevo.scene.scenes import Scene, colour_scene, texture_scene
+from roadevo.scene.texture import DEFAULT_SCENE_CONTRAST
 from roadevo.trial.engine import TRACE_COLUMNS, Environment, TrialEngine, TrialSettings
 
 
-def make_scene(scene: int | None = None, road_texture: str | None = None, ground_texture: str | None = None, texture_seed: int = 0) -> Scene:
+def make_scene(scene: int | None = None, road_texture: str | None = None, ground_texture: str | None = None, texture_seed: int = 0,
+               scene_contrast: float = DEFAULT_SCENE_CONTRAST) -> Scene:
+    """Colour scene ``scene`` (H − L = ``scene_contrast``), or a named road texture on a named ground."""
     if road_texture or ground_texture:
         if not (road_texture and ground_texture):
             raise TextureError("give both --road-texture and --ground-texture (or --scene)")
         return texture_scene(road_texture, ground_texture, texture_seed)
-    return colour_scene(1 if scene is None else scene, texture_seed)
+    return colour_scene(1 if scene is None else scene, texture_seed, scene_contrast)
 
 
 def make_road(road_file: str | Path | None = None, road_seed: int | None = None, tiles: int = 20, bound_deg: float = 20.0,

@@ -35,7 +35,7 @@ def colour_weight_trials(agent: Agent, road_seed: int = 0, heading_deg: float = 
                      tile_angles=cfg.environments.tile_angles)
     trials = []
     for s in scenes:
-        scene = make_scene(s, None, None, cfg.environments.texture_seed)
+        scene = make_scene(s, None, None, cfg.environments.texture_seed, cfg.environments.scene_contrast)
         summary, trace = replay(agent.genome, scene, road, heading_deg, steps, noise_seed, settings, cfg.camera)
         trials.append((scene, summary, trace))
     return road, settings, trials
@@ -79,7 +79,7 @@ def test1_traces(agent: Agent, progress: bool = False) -> tuple[list[Shape], lis
     settings = pe.postevaluation_settings(cfg)
     traces, outcomes = [], []
     for shape in tqdm(shapes, desc="Test I trajectories", unit="road", disable=not progress, leave=False):
-        envs = [Environment(colour_scene(s, cfg.environments.texture_seed), shape.road,
+        envs = [Environment(colour_scene(s, cfg.environments.texture_seed, cfg.environments.scene_contrast), shape.road,
                             float(shape.road.headings[0] + math.radians(h)), seed) for s, h, seed in shape.environments]
         engine = TrialEngine(envs, settings, cfg.camera)
         res = engine.run(agent.genome[None, :], trace=True)

@@ -63,7 +63,7 @@ def draw_environments(cfg: ExperimentConfig, generation: int) -> list[Environmen
         for scene in env_cfg.scenes:
             heading = road.headings[0] + math.radians(rng.uniform(-env_cfg.start_heading_deg, env_cfg.start_heading_deg))
             seed = int(rng.integers(0, 2**63 - 1))
-            envs.append(Environment(colour_scene(scene, env_cfg.texture_seed), road, heading, seed))
+            envs.append(Environment(colour_scene(scene, env_cfg.texture_seed, env_cfg.scene_contrast), road, heading, seed))
     return envs
 
 

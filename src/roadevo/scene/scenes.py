@@ -7,7 +7,7 @@ from functools import lru_cache
 
 from roadevo.errors import TextureError
 from roadevo.scene.sky import Sky, default_sky
-from roadevo.scene.texture import TABLE1, Texture, resolve_texture, scene_texture
+from roadevo.scene.texture import DEFAULT_SCENE_CONTRAST, TABLE1, Texture, resolve_texture, scene_texture
 
 CHANNELS = ("red", "green", "blue")
 
@@ -24,16 +24,21 @@ class Scene:
     noise_channel: int = -1
 
 
+def colour_scene(number: int, texture_seed: int = 0, contrast: float = DEFAULT_SCENE_CONTRAST) -> Scene:
+    """Scene 1, 2 or 3 of Table 1 with H − L = ``contrast``: one object per look, however it
+    is asked for (cached: textures are deterministic, and world maps are kept per scene)."""
+    return _colour_scene(number, int(texture_seed), float(contrast))
+
+
 @lru_cache(maxsize=16)
-def colour_scene(number: int, texture_seed: int = 0) -> Scene:
-    """Scene 1, 2 or 3 of Table 1 (cached: textures are deterministic)."""
+def _colour_scene(number: int, texture_seed: int, contrast: float) -> Scene:
     if number not in TABLE1:
         raise TextureError(f"unknown scene {number!r}: expected 1, 2 or 3")
     noise = TABLE1[number].index("N")
     return Scene(
         f"scene{number}",
-        scene_texture(number, "road", texture_seed),
-        scene_texture(number, "ground", texture_seed),
+        scene_texture(number, "road", texture_seed, contrast),
+        scene_texture(number, "ground", texture_seed, contrast),
         default_sky(texture_seed),
         noise,
     )

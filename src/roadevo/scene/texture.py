@@ -101,12 +101,11 @@ def _from_rgb(rgb: np.ndarray, alpha: np.ndarray | None, size_m: float, name: st
 
 # --- the colour scenes of Table 1 -----------------------------------------------------------
 
-SCENE_HIGH = 0.60
-"""H of Table 1: the higher channel value."""
-SCENE_LOW = 0.40
-"""L of Table 1: the lower channel value (H and L average to the noise channel's mean)."""
 SCENE_NOISE_MEAN = 0.50
 """Value of the noise channel in the textures (the sensor replaces it with random draws)."""
+DEFAULT_SCENE_CONTRAST = 0.20
+"""H − L of Table 1, which the paper does not give: H = 0.60 and L = 0.40 about the noise
+channel's mean (``environments.scene_contrast``)."""
 SCENE_TEXTURE_STD = 0.04
 """Standard deviation of the luminance texture added to every channel, on both surfaces."""
 
@@ -118,18 +117,28 @@ TABLE1 = {
 }
 
 
-def scene_channel_values(scene: int, surface: str) -> tuple[float, float, float]:
+def scene_high_low(contrast: float = DEFAULT_SCENE_CONTRAST) -> tuple[float, float]:
+    """H and L of Table 1 for a contrast H − L: symmetric about the noise channel's mean, so
+    that an equal-weight grey mix shows the road no contrast in any scene."""
+    if not 0.0 <= contrast <= 1.0:
+        raise TextureError(f"scene contrast {contrast!r}: expected H - L in [0, 1]")
+    return SCENE_NOISE_MEAN + contrast / 2, SCENE_NOISE_MEAN - contrast / 2
+
+
+def scene_channel_values(scene: int, surface: str, contrast: float = DEFAULT_SCENE_CONTRAST) -> tuple[float, float, float]:
     """Mean R, G, B of the road or ground in a colour scene: road gets Table 1, ground the reverse."""
     if scene not in TABLE1:
         raise TextureError(f"unknown colour scene {scene!r}: expected 1, 2 or 3")
     swap = {"H": "L", "L": "H", "N": "N"}
     codes = TABLE1[scene] if surface == "road" else tuple(swap[c] for c in TABLE1[scene])
-    value = {"H": SCENE_HIGH, "L": SCENE_LOW, "N": SCENE_NOISE_MEAN}
+    high, low = scene_high_low(contrast)
+    value = {"H": high, "L": low, "N": SCENE_NOISE_MEAN}
     return tuple(value[c] for c in codes)
 
 
-def scene_texture(scene: int, surface: str, seed: int = 0) -> Texture:
-    """Road or ground texture of colour scene 1, 2 or 3; exact-zero-mean luminance grain."""
+def scene_texture(scene: int, surface: str, seed: int = 0, contrast: float = DEFAULT_SCENE_CONTRAST) -> Texture:
+    """Road or ground texture of colour scene 1, 2 or 3 (H − L = ``contrast``); exact-zero-mean
+    luminance grain, the same for every contrast."""
     rng = np.random.default_rng([seed, scene, 0 if surface == "road" else 1])
     n = ROAD_TEXELS if surface == "road" else GROUND_TEXELS
     size = 1.40 if surface == "road" else GROUND_TILE_M
@@ -144,7 +153,7 @@ def scene_texture(scene: int, surface: str, seed: int = 0) -> Texture:
     else:
         alpha = None
         grain -= grain.mean()
-    rgb = np.asarray(scene_channel_values(scene, surface))[None, None, :] + grain[..., None]
+    rgb = np.asarray(scene_channel_values(scene, surface, contrast))[None, None, :] + grain[..., None]
     return _from_rgb(rgb, alpha, size, f"scene{scene}-{surface}")
 
 
