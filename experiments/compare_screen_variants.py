@@ -38,7 +38,7 @@ from pathlib import Path
 import numpy as np
 
 from roadevo.analysis.postevaluation_files import FIGURE4_CSV, POSTEVALUATION_JSON
-from roadevo.campaigns.campaign import listing_run_dir
+from roadevo.campaigns.campaign import run_dir_from_row
 from roadevo.campaigns.post_steps import TEST1_DIR, TEST2_DIR
 from roadevo.evaluation.outcomes import fisher_exact_test, format_p_value, rank_sum_test, sign_test, wilson_interval
 from roadevo.evolution.rundir import GENERATIONS_FILE, read_generations
@@ -68,7 +68,7 @@ def read_runs(paths: list[Path], pool: bool = False, seeds: set[int] | None = No
                                  f"{seen_runs[v, row['seed']]}: give each run once")
             seen[v] = path
             seen_runs[v, row["seed"]] = path
-            run = listing_run_dir(row, table=path)
+            run = run_dir_from_row(row, table=path)
             variants.setdefault(v, []).append(row | {"run_dir": "" if run is None else str(run)})
     return variants
 

@@ -361,14 +361,14 @@ def mean_interval(values: list[float], bounds: tuple[float, float] = (-math.inf,
     return m, max(m - h, bounds[0]), min(m + h, bounds[1])
 
 
-def listed_run_dir(run: str | Path, *, table_dir: str | Path) -> str:
+def run_dir_column(run: str | Path, *, table_dir: str | Path) -> str:
     """A run's folder as a runs.csv in ``table_dir`` records it (its ``run_dir`` column):
     relative to that folder, so that a results tree read from another place or machine still
     finds its runs."""
     return Path(os.path.relpath(Path(run).absolute(), Path(table_dir).absolute())).as_posix()
 
 
-def listing_run_dir(row: dict, *, table: str | Path) -> Path | None:
+def run_dir_from_row(row: dict, *, table: str | Path) -> Path | None:
     """The run folder named by a ``row`` of the runs.csv at ``table`` (None where it names none)."""
     return Path(table).parent / row["run_dir"] if row.get("run_dir") else None
 
@@ -385,7 +385,7 @@ def run_outcome(variant: str, seed: int, run: Path, test1_rows: list[dict] | Non
     rows = read_generations(run)
     best = max(rows, key=lambda r: r["best_fitness"])
     outcome = records_outcome(rows)
-    row = {"variant": variant, "seed": seed, "run_dir": listed_run_dir(run, table_dir=table_dir), "generations": len(rows),
+    row = {"variant": variant, "seed": seed, "run_dir": run_dir_column(run, table_dir=table_dir), "generations": len(rows),
            "best_fitness": best["best_fitness"], "best_generation": best["generation"],
            f"best_fitness_last{ESCAPE_WINDOW}": outcome.final_best, f"mean_fitness_last{ESCAPE_WINDOW}": outcome.final_mean,
            "escaped": int(outcome.escaped),

@@ -80,7 +80,7 @@ def colour_strategy(agent: Agent, trials: list[Test1Trial] | None = None, chunk:
         idx = [i for i, t in enumerate(trials) if t.scene == scene]
         runs = [traces[i][: steps[i]] for i in idx]
         every_step = np.concatenate(runs)
-        noise = colour_scene(scene, cfg.environments.texture_seed).noise_channel
+        noise = colour_scene(scene, cfg.environments.texture_seed, cfg.environments.scene_contrast).noise_channel
         stacked = np.stack([traces[i] for i in idx])  # rows past a trial's end are NaN
         running = np.isfinite(stacked).sum(axis=0)
         with np.errstate(invalid="ignore", divide="ignore"):
