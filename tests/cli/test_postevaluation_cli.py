@@ -9,6 +9,7 @@ from helpers import straight_driver_genome
 from roadevo.analysis import tables
 from roadevo.cli.main import main
 from roadevo.config import config_from_dict
+from roadevo.errors import TextureError
 from roadevo.evaluation.agents import load_agent
 from roadevo.evolution.run import evolve
 
@@ -65,6 +66,24 @@ def test_test1_records_the_suites_tile_angle_reading_and_takes_another_on_reques
     assert asked == [{"tile_angles": "absolute"}]  # the trials themselves are drawn by the asked reading
     assert json.loads((out / "postevaluation.json").read_text())["tile_angles"] == "absolute"
     assert len(_rows(out / "test1.csv")) == 225
+
+
+def test_test1_records_the_runs_scene_contrast_and_takes_another_on_request(tiny_run, test1_out, tmp_path, monkeypatch):
+    from roadevo.analysis import postevaluation_files
+
+    assert json.loads((test1_out / "postevaluation.json").read_text())["scene_contrast"] is None  # each run's own
+    asked = []
+    evaluate = postevaluation_files.evaluate_agents
+    monkeypatch.setattr(postevaluation_files, "evaluate_agents",
+                        lambda *a, **kw: asked.append(kw["scene_contrast"]) or evaluate(*a, **kw))
+    out = tmp_path / "contrast"
+    assert main(["test1", str(tiny_run), "--top", "1", "--scene-contrast", "0.6", "--out", str(out), "--quiet"]) == 0
+    assert asked == [0.6]
+    assert json.loads((out / "postevaluation.json").read_text())["scene_contrast"] == 0.6
+    assert len(_rows(out / "test1.csv")) == 225
+    with pytest.raises(TextureError, match=r"scene contrast 1.5: expected H - L in \[0, 1\]"):
+        postevaluation_files.run_test1([tiny_run], 1, tmp_path / "never", quiet=True, scene_contrast=1.5)
+    assert asked == [0.6] and not (tmp_path / "never").exists()  # refused before any work
 
 
 def test_test1_writes_trials_table2_and_figure4(test1_out):

@@ -104,6 +104,9 @@ def test_each_agent_is_tested_in_the_scene_contrast_of_its_own_run(tmp_path, mon
     pe.evaluate_agents(agents, trials)
     assert [(n, c) for n, c, _ in seen] == [(1, 0.2), (2, 0.6)]
     assert seen[1][2] is colour_scene(trials[0].scene, 0, 0.6) and seen[0][2] is colour_scene(trials[0].scene)
+    seen.clear()
+    pe.evaluate_agents(agents, trials, scene_contrast=0.4)  # one contrast asked for all: one group
+    assert [(n, c) for n, c, _ in seen] == [(3, 0.4)] and seen[0][2] is colour_scene(trials[0].scene, 0, 0.4)
 
 
 def test_test1_start_headings_are_relative_to_the_first_tile():

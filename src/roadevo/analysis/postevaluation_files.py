@@ -16,6 +16,7 @@ from roadevo.evaluation.agents import Agent
 from roadevo.evaluation.postevaluation import (TEST1_COLUMNS, TEST2_COLUMNS, TEST2_ROADS, TEST2_SENSOR_PRESET, check_unique_labels,
                                                evaluate_agents, parse_agent_spec, select_test1_agents, suite_tile_angles,
                                                test1_suite, test2_suite, trial_rows)
+from roadevo.scene.texture import scene_high_low
 
 TEST1_CSV, TABLE2_MD, TABLE2_CSV, FIGURE4_PNG, FIGURE4_CSV = "test1.csv", "table2.md", "table2.csv", "figure4.png", "figure4.csv"
 """What ``roadevo test1`` writes into its directory, besides :data:`POSTEVALUATION_JSON`."""
@@ -28,7 +29,7 @@ POSTEVALUATION_JSON = "postevaluation.json"
 def write_settings(out: Path, test: str, agents: list[Agent], n_trials: int, sensor_preset: str | None, seconds: float,
                    **extra) -> Path:
     """``postevaluation.json`` beside a test's results: what made them (version, agents, trials,
-    sensor preset: a name, or null for each run's own) and the wall-clock ``seconds`` the test
+    sensor preset: a name, or null for each run's own; the ``extra`` settings likewise) and the wall-clock ``seconds`` the test
     took (on a shared machine: its cost there, not a speed)."""
     info = {"test": test, "roadevo_version": __version__, "trials_per_agent": n_trials, "sensor_preset": sensor_preset,
             "seconds": round(seconds, 2),
@@ -58,21 +59,24 @@ class Test1Files:
 
 
 def run_test1(run_dirs: list[str | Path], top: int = 100, out: str | Path = "test1", sensor_preset: str | None = None,
-              quiet: bool = False, tile_angles: str | None = None) -> Test1Files:
+              quiet: bool = False, tile_angles: str | None = None, scene_contrast: float | None = None) -> Test1Files:
     """Test I of the ``top`` agents of each run: test1.csv, Table 2 (Markdown + CSV), Figure 4 (PNG + CSV).
-    ``tile_angles``: the reading of the random roads' angles (None: the one the runs share)."""
+    ``tile_angles``: the reading of the random roads' angles (None: the one the runs share);
+    ``scene_contrast``: H − L of the colour scenes for every agent (None: each run's own)."""
+    if scene_contrast is not None:
+        scene_high_low(scene_contrast)  # out of range: a TextureError before any work
     started = time.perf_counter()
     agents = [a for d in run_dirs for a in select_test1_agents(d, top)]
     check_unique_labels(agents)
     out = _prepare_out(out)
     tile_angles = suite_tile_angles(agents) if tile_angles is None else tile_angles
     trials = test1_suite(tile_angles=tile_angles)
-    outcomes = evaluate_agents(agents, trials, sensor_preset, progress=None if quiet else "Test I")
+    outcomes = evaluate_agents(agents, trials, sensor_preset, progress=None if quiet else "Test I", scene_contrast=scene_contrast)
     rows = trial_rows(agents, trials, outcomes)
     files = write_test1_tables(rows, out)
     tables.write_dicts(files.trials_csv, rows, TEST1_COLUMNS)
     write_settings(out, "I", agents, len(trials), sensor_preset, seconds=time.perf_counter() - started, top=top,
-                   tile_angles=tile_angles)
+                   tile_angles=tile_angles, scene_contrast=scene_contrast)
     return files
 
 

@@ -14,9 +14,9 @@ Trials: 15 road shapes of 28 tiles (27 spacings x 1.05 m = 28.35 m, the paper's 
 their angles read as the runs' environments.tile_angles, or as --tile-angles says),
 constant bends of 20, 30, 40 degrees per tile (one starting left, one right; the direction
 reverses once the turn since the last reversal reaches 110 degrees) and one straight road;
-each in the 3 colour scenes, from 5 start
-headings (-45, -22.5, 0, 22.5, 45 degrees from the first tile) = 225 trials, the same for every
-agent (fixed seed, disjoint from evolution's). A trial lasts up to 200 s (1000 steps of
+each in the 3 colour scenes (at the run's environments.scene_contrast, or at --scene-contrast),
+from 5 start headings (-45, -22.5, 0, 22.5, 45 degrees from the first tile) = 225 trials, the
+same for every agent (fixed seed, disjoint from evolution's). A trial lasts up to 200 s (1000 steps of
 the paper's 0.2 s; a run with another control step keeps the 200 s) and
 succeeds when the robot reaches the penultimate tile. Each agent is run with its run's
 settings from config.toml (perception included: a 'grey' or 'fixed' run is tested as such).
@@ -27,12 +27,14 @@ Outputs in --out:
   table2.md/.csv  the top ten agents: Run-Gen., Success %, Mean distance, Std. dev.
                 (mean and population std of the % of tiles traversed over FAILED trials)
   figure4.png/.csv  success of the best agent of each run by scene, road shape, heading
-  postevaluation.json  what made them: version, agents, trials, sensor preset; its seconds
+  postevaluation.json  what made them: version, agents, trials, sensor preset, tile angles,
+                scene contrast (null: each run's own); its seconds
 
 examples:
   roadevo test1 runs/seed-2 runs/seed-6 --out results/test1
   roadevo test1 runs/seed-* --top 20
   roadevo test1 runs/absolute-seed-1 --tile-angles cumulative --out results/test1-cumulative
+  roadevo test1 runs/high-contrast-seed-1 --scene-contrast 0.2 --out results/test1-at-0.2
 """
 
 
@@ -52,6 +54,9 @@ def register(sub) -> None:
     p.add_argument("--tile-angles", choices=TILE_ANGLE_READINGS,
                    help="read the random roads' angles this way instead of as the runs did (default: the runs' "
                    "environments.tile_angles, which they must share): compares runs of two readings on one suite")
+    p.add_argument("--scene-contrast", type=float, metavar="C",
+                   help="H - L of Table 1's colour scenes, in [0, 1], for every agent instead of each run's own "
+                   "environments.scene_contrast: tests agents in scenes harder or easier than those they evolved in")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
@@ -59,7 +64,8 @@ def register(sub) -> None:
 def run(args) -> int:
     from roadevo.analysis.postevaluation_files import run_test1
 
-    files = run_test1(args.run_dirs, args.top, args.out, args.sensor_preset, args.quiet, tile_angles=args.tile_angles)
+    files = run_test1(args.run_dirs, args.top, args.out, args.sensor_preset, args.quiet, tile_angles=args.tile_angles,
+                      scene_contrast=args.scene_contrast)
     if not args.quiet:
         print(f"wrote {files.trials_csv}, {files.table2_md}, {files.table2_csv}, {files.figure4_png}, {files.figure4_csv}")
     return 0

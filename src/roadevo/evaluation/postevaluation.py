@@ -260,9 +260,9 @@ def evaluate_genomes(genomes: np.ndarray, trials: list, settings: TrialSettings,
 
 
 def evaluate_agents(agents: list[Agent], trials: list, sensor_preset: str | None = None,
-                    progress: str | None = None) -> Outcomes:
+                    progress: str | None = None, *, scene_contrast: float | None = None) -> Outcomes:
     """Each agent on every trial, with its own run's settings (perception, camera, textures,
-    the colour scenes' contrast).
+    the colour scenes' contrast: ``scene_contrast``, when given, instead of the runs').
 
     Agents whose runs share settings are run together, so each chunk's world maps are built
     once for all of them (building maps costs more than running one agent). ``progress``:
@@ -272,7 +272,8 @@ def evaluate_agents(agents: list[Agent], trials: list, sensor_preset: str | None
     groups: dict[tuple, list[int]] = {}
     for i, agent in enumerate(agents):
         cfg = configs[agent.run_dir]
-        key = (postevaluation_settings(cfg, sensor_preset), cfg.camera, cfg.environments.texture_seed, cfg.environments.scene_contrast)
+        contrast = cfg.environments.scene_contrast if scene_contrast is None else scene_contrast
+        key = (postevaluation_settings(cfg, sensor_preset), cfg.camera, cfg.environments.texture_seed, contrast)
         groups.setdefault(key, []).append(i)
     shape = (len(agents), len(trials))
     out = Outcomes(np.zeros(shape, bool), np.zeros(shape, np.int64), np.zeros(shape), np.zeros(shape, np.int64))
