@@ -94,6 +94,9 @@ def test_the_scene_contrast_sets_h_and_l_about_the_noise_mean_and_leaves_the_gra
         shift = high.rgba[..., :3] - default.rgba[..., :3]
         sign = np.array([1.0, 0.0, -1.0]) * (1 if surface == "road" else -1)  # scene 2 road: H, N, L
         assert np.allclose(shift, 0.2 * sign, atol=1e-6)  # no texel clips at 0.6: the grain is < 0.2
+        # H rises as L falls: an equal-weight grey mix sees the same surfaces at every contrast,
+        # so the grey control is one experiment whatever environments.scene_contrast says
+        assert np.allclose(high.rgba[..., :3].mean(axis=-1), default.rgba[..., :3].mean(axis=-1), atol=1e-7)
     assert DEFAULT_SCENE_CONTRAST == 0.2 and colour_scene(1) is colour_scene(1, 0, DEFAULT_SCENE_CONTRAST)
     assert not np.array_equal(colour_scene(1, 0, 0.6).road.rgba, colour_scene(1).road.rgba)
     with pytest.raises(TextureError, match="scene contrast 1.2: expected H - L in \\[0, 1\\]"):
