@@ -182,6 +182,20 @@ def test_a_saved_config_keeps_the_meaning_it_had_when_written():
     assert "roadevo_version" in saved and config_from_dict(saved) == ExperimentConfig()
 
 
+def test_a_saved_config_from_before_the_scene_contrast_field_keeps_the_contrast_it_ran_with(monkeypatch):
+    """Runs saved before 'environments.scene_contrast' existed saw H - L = 0.2, whatever the
+    field's default becomes."""
+    import roadevo.config as config_module
+
+    recorded = Path(__file__).parent.parent / "docs/results/runs/seed-6/config.toml"
+    assert "scene_contrast" not in recorded.read_text()
+    saved = tomllib.loads(recorded.read_text())
+    assert config_module._in_todays_terms(saved, str(recorded))["environments"]["scene_contrast"] == 0.2
+    monkeypatch.setattr(config_module, "SAVED_BEFORE_DEFAULT_CHANGED", {})  # without the entry, today's default
+    assert "scene_contrast" not in config_module._in_todays_terms(saved, str(recorded))["environments"]
+    assert config_from_dict({"environments": {"tiles": 20}}).environments.scene_contrast == ExperimentConfig().environments.scene_contrast
+
+
 def test_a_saved_config_laid_over_the_default_keeps_its_meaning():
     recorded = Path(__file__).parent.parent / "docs/results/runs/seed-6/config.toml"
     assert load_configs([recorded]) == load_config(recorded)

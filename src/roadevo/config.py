@@ -270,11 +270,13 @@ def _expand_legacy_gene_keys(genes: dict, source: str) -> dict:
     return genes
 
 
-SAVED_BEFORE_DEFAULT_CHANGED = {("ga", "selection"): "linear-ranking"}
-"""Fields whose default has changed, with the value they had before they were written into saved
-configs: a run directory's ``config.toml`` (a complete config, marked by ``roadevo_version``)
-that lacks one was saved before the field existed and ran with this value. ``ga.selection``
-became a field, defaulting to 'linear-ranking', before the lab reading became the default."""
+SAVED_BEFORE_DEFAULT_CHANGED = {("ga", "selection"): "linear-ranking", ("environments", "scene_contrast"): 0.2}
+"""Fields whose default has changed or may change, with the value they had before they were
+written into saved configs: a run directory's ``config.toml`` (a complete config, marked by
+``roadevo_version``) that lacks one was saved before the field existed and ran with this value.
+``ga.selection`` became a field, defaulting to 'linear-ranking', before the lab reading became
+the default; ``environments.scene_contrast`` became one at 0.2, the value fixed in the code
+before it, and is a candidate for a new default (docs/paper-map.md)."""
 
 
 def _fill_fields_saved_before(data: dict) -> dict:
