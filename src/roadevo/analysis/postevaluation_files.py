@@ -29,8 +29,8 @@ POSTEVALUATION_JSON = "postevaluation.json"
 def write_settings(out: Path, test: str, agents: list[Agent], n_trials: int, sensor_preset: str | None, seconds: float,
                    **extra) -> Path:
     """``postevaluation.json`` beside a test's results: what made them (version, agents, trials,
-    sensor preset: a name, or null for each run's own; the ``extra`` settings likewise) and the wall-clock ``seconds`` the test
-    took (on a shared machine: its cost there, not a speed)."""
+    sensor preset: a name, or null for each run's own; the ``extra`` settings likewise) and the
+    wall-clock ``seconds`` the test took (on a shared machine: its cost there, not a speed)."""
     info = {"test": test, "roadevo_version": __version__, "trials_per_agent": n_trials, "sensor_preset": sensor_preset,
             "seconds": round(seconds, 2),
             "agents": [{"label": a.label, "run": str(a.run_dir) if a.run_dir is not None else None, "generation": a.generation} for a in agents],
