@@ -193,7 +193,10 @@ def test_a_saved_config_from_before_the_scene_contrast_field_keeps_the_contrast_
     assert config_module._in_todays_terms(saved, str(recorded))["environments"]["scene_contrast"] == 0.2
     monkeypatch.setattr(config_module, "SAVED_BEFORE_DEFAULT_CHANGED", {})  # without the entry, today's default
     assert "scene_contrast" not in config_module._in_todays_terms(saved, str(recorded))["environments"]
-    assert config_from_dict({"environments": {"tiles": 20}}).environments.scene_contrast == ExperimentConfig().environments.scene_contrast
+    # the entry fills saved configs only: a hand-written partial config gets today's default
+    monkeypatch.setattr(config_module, "SAVED_BEFORE_DEFAULT_CHANGED", {("environments", "scene_contrast"): 0.5})
+    assert load_config(recorded).environments.scene_contrast == 0.5
+    assert config_from_dict({"environments": {"tiles": 20}}).environments.scene_contrast == ExperimentConfig().environments.scene_contrast != 0.5
 
 
 def test_a_saved_config_laid_over_the_default_keeps_its_meaning():
