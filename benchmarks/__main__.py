@@ -57,6 +57,7 @@ def fidelity_as_used(poses: int) -> dict:
     out["fidelity_mean_abs"] = worst_mean
     out["fidelity_max_abs"] = worst_max
     out["fidelity_meets_contract"] = worst_mean <= 0.001 and worst_max <= 0.015
+    out["fidelity_scene_contrast"] = fid["scene_contrast"]  # the contract was set at 0.2
     return out
 
 

@@ -1,9 +1,10 @@
 """What the fast sensor's error is made of (docs/architecture.md, "Fidelity").
 
-    python experiments/sensor_error_anatomy.py [--poses 60]
+    python experiments/sensor_error_anatomy.py [--poses 60] [--scene-contrast 0.2]
 
-For the nine fidelity scenes of benchmarks/fidelity.py, one seeded road and ``--poses``
-poses each (seed 0), mean absolute grid errors (×1000) of:
+For the nine fidelity scenes of benchmarks/fidelity.py (the colour scenes at H − L =
+``--scene-contrast``, default 0.2, the contrast docs/architecture.md's numbers were measured at),
+one seeded road and ``--poses`` poses each (seed 0), mean absolute grid errors (×1000) of:
 
 1. the reference itself: `standard` against the one-ray-per-pixel reference and against a
    4×4-supersampled reference (16 rays per pixel, the exact pixel-area mean up to 1/16);
@@ -86,11 +87,15 @@ STRATA_PRESETS = {
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--poses", type=int, default=60, help="poses per scene (default 60)")
+    ap.add_argument("--scene-contrast", type=float, default=0.2, metavar="C",
+                    help="H - L of the colour scenes, in [0, 1] (default 0.2, as docs/architecture.md measured)")
     args = ap.parse_args(argv)
+    if not 0.0 <= args.scene_contrast <= 1.0:
+        ap.error(f"--scene-contrast {args.scene_contrast}: expected H - L in [0, 1]")
     camera = Camera()
     rng = np.random.default_rng(0)
     data = []
-    for scene in fidelity_scenes():
+    for scene in fidelity_scenes(args.scene_contrast):
         road = random_road(rng, 20, 20.0, "left")
         poses = poses_near_road(road, rng, args.poses)
         images = R.render(scene, road, poses)
