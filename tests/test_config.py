@@ -79,9 +79,13 @@ def test_legacy_one_range_keys_expand_to_every_layer():
     assert recorded.genes == load_config(READINGS / "first.toml").genes  # [-4, 4] everywhere: the first reading
 
 
-def test_the_default_is_the_lab_reading_and_the_first_reading_one_file_away():
-    """docs/paper-map.md, "Defaults": no config means the lab reading; every reading file is complete."""
-    assert load_config(READINGS / "lab.toml") == config_from_dict({})
+def test_the_default_is_the_lab_reading_at_high_contrast_and_the_first_reading_one_file_away():
+    """docs/paper-map.md, "Defaults": no config means the lab reading at the scene contrast 0.6,
+    which the lab reading file sets to 0.2; every reading file is complete."""
+    default, lab = config_from_dict({}), load_config(READINGS / "lab.toml")
+    assert load_config(READINGS / "lab-high-contrast.toml") == default
+    assert default.environments.scene_contrast == 0.6 and lab.environments.scene_contrast == 0.2
+    assert dataclasses.replace(lab, environments=dataclasses.replace(lab.environments, scene_contrast=0.6)) == default
     first = load_config(READINGS / "first.toml")
     assert first.ga.selection == "linear-ranking" and first.genes.tau == (0.2, 100.0)
     assert first.genes.weight_input == first.genes.bias_hidden == (-4.0, 4.0)

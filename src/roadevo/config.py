@@ -51,7 +51,9 @@ class EnvironmentConfig:
     scene_contrast: float = DEFAULT_SCENE_CONTRAST
     """H − L of Table 1, which the paper does not give: each informative channel's road/ground
     difference in the colour scenes (H and L lie symmetric about the noise channel's mean 0.5).
-    Test I's colour scenes follow the evaluated run's value."""
+    0.6 from roadevo 0.2.0 on (H = 0.8, L = 0.2); the lab reading file and the runs of 0.1.0
+    use 0.2 (docs/paper-map.md, "Defaults"). Test I's colour scenes follow the evaluated run's
+    value."""
 
 
 @dataclass(frozen=True)
@@ -276,7 +278,7 @@ written into saved configs: a run directory's ``config.toml`` (a complete config
 ``roadevo_version``) that lacks one was saved before the field existed and ran with this value.
 ``ga.selection`` became a field, defaulting to 'linear-ranking', before the lab reading became
 the default; ``environments.scene_contrast`` became one at 0.2, the value fixed in the code
-before it, and is a candidate for a new default (docs/paper-map.md)."""
+before it, and its default moved to 0.6 in roadevo 0.2.0 (docs/paper-map.md, "Defaults")."""
 
 
 def _fill_fields_saved_before(data: dict) -> dict:

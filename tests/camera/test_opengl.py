@@ -82,7 +82,7 @@ def test_sky_pass_covers_every_sky_pixel(road, poses):
     is_sky = pixel_geometry(Camera()).is_sky
     boundary = np.flatnonzero(is_sky.any(axis=1)).max()
     band = slice(0, boundary + 6)
-    assert image[:, band].min() > 0.1
+    assert image[:, band].min() > 0.03  # the darkest texel (L = 0.2 less the grain's 0.14) is 0.06; the clear colour is 0
     assert np.abs(image[:, band] - ref[:, band]).mean() < MEAN_ABS_BOUND
 
 

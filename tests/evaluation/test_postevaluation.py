@@ -88,7 +88,7 @@ def test_each_agent_is_tested_in_the_scene_contrast_of_its_own_run(tmp_path, mon
     """Test I's colour scenes are those the run evolved in: agents of runs with another
     ``environments.scene_contrast`` are evaluated apart, each in its own."""
     agents = []
-    for name, contrast in (("default", 0.2), ("high", 0.6), ("high-too", 0.6)):
+    for name, contrast in (("lab", 0.2), ("high", 0.6), ("high-too", 0.6)):
         d = tmp_path / name
         d.mkdir()
         (d / "config.toml").write_text(f"[environments]\nscene_contrast = {contrast}\n")
@@ -103,7 +103,7 @@ def test_each_agent_is_tested_in_the_scene_contrast_of_its_own_run(tmp_path, mon
     trials = pe.test1_suite()[:1]
     pe.evaluate_agents(agents, trials)
     assert [(n, c) for n, c, _ in seen] == [(1, 0.2), (2, 0.6)]
-    assert seen[1][2] is colour_scene(trials[0].scene, 0, 0.6) and seen[0][2] is colour_scene(trials[0].scene)
+    assert seen[1][2] is colour_scene(trials[0].scene, 0, 0.6) and seen[0][2] is colour_scene(trials[0].scene, 0, 0.2)
     seen.clear()
     pe.evaluate_agents(agents, trials, scene_contrast=0.4)  # one contrast asked for all: one group
     assert [(n, c) for n, c, _ in seen] == [(3, 0.4)] and seen[0][2] is colour_scene(trials[0].scene, 0, 0.4)

@@ -8,7 +8,7 @@ import pytest
 
 from helpers import SMALL_RUN as SMALL
 from helpers import assert_same_records, assert_same_run, deterministic_columns, kill_9_mid_run, reproduces, roadevo_command
-from roadevo.config import ExperimentConfig, config_from_dict, load_config, replace
+from roadevo.config import ExperimentConfig, config_from_dict, config_to_dict, load_config, replace
 from roadevo.evolution.run import draw_environments, evolve
 from roadevo.scene.scenes import colour_scene
 
@@ -135,6 +135,7 @@ def test_recorded_replication_run_is_reproduced_to_the_bit(generation):
 
 
 RECORDED_LAB_RUN = Path(__file__).resolve().parents[2] / "docs" / "results" / "screen" / "runs" / "lab" / "seed-101"
+READINGS = Path(__file__).resolve().parents[2] / "experiments" / "readings"
 
 
 def test_recorded_lab_reading_run_is_reproduced_from_scratch(tmp_path):
@@ -143,12 +144,34 @@ def test_recorded_lab_reading_run_is_reproduced_from_scratch(tmp_path):
     genomes to the bit — initial population, environments, evaluation and breeding."""
     cfg = load_config(RECORDED_LAB_RUN / "config.toml")
     assert cfg.ga.selection == "proportional-above-baseline" and cfg.genes.weight_hidden == (-10.0, 10.0)
-    # the lab reading is the default: this is the run `roadevo evolve --seed 101` makes
-    assert cfg == replace(ExperimentConfig(), seed=101, generations=cfg.generations)
+    # the lab reading is the default at the lab's scene contrast: `roadevo evolve --config
+    # experiments/readings/lab.toml --seed 101` makes this run
+    lab_contrast = {**config_to_dict(ExperimentConfig())["environments"], "scene_contrast": 0.2}
+    assert cfg == replace(ExperimentConfig(), seed=101, generations=cfg.generations, environments=lab_contrast)
+    assert cfg == replace(load_config(READINGS / "lab.toml"), seed=101)
     out = tmp_path / "lab"
     evolve(replace(cfg, generations=3), out)
     assert_same_records(deterministic_columns(out), deterministic_columns(RECORDED_LAB_RUN)[:3])
     assert reproduces(np.load(out / "best_genomes.npy"), np.load(RECORDED_LAB_RUN / "best_genomes.npy")[:3])
+
+
+RECORDED_DEFAULT_RUN = RECORDED_LAB_RUN.parents[3] / "high-contrast-2000" / "high-contrast" / "seed-201"
+
+
+def test_recorded_default_run_is_reproduced_from_scratch(tmp_path):
+    """The default (the lab reading at the scene contrast 0.6) end to end: a fresh
+    `roadevo evolve --seed 201` gives the recorded run's first generations to the bit. Its full
+    best genomes are not committed (kept ones only, all late), so the check is on the records:
+    best, mean, spread, median, worst and per-scene fitness and the best index of each
+    generation, which a different population, environment or breeding step would change."""
+    cfg = load_config(RECORDED_DEFAULT_RUN / "config.toml")
+    assert cfg == replace(ExperimentConfig(), seed=201, generations=cfg.generations)
+    assert cfg.environments.scene_contrast == 0.6
+    out = tmp_path / "default"
+    evolve(replace(cfg, generations=3), out)
+    recorded = deterministic_columns(RECORDED_DEFAULT_RUN)[:3]
+    assert_same_records(deterministic_columns(out), recorded)
+    assert len({r["best_fitness"] for r in recorded}) == 3  # three distinct generations, not a constant
 
 # --- run directories that defend themselves ----------------------------------------------------
 

@@ -82,23 +82,24 @@ def test_any_fixed_pair_of_channels_fails_in_some_scene():
 
 
 def test_the_scene_contrast_sets_h_and_l_about_the_noise_mean_and_leaves_the_grain():
-    """environments.scene_contrast = H − L: the default 0.6 / 0.4, and at 0.6 H = 0.8 and
-    L = 0.2; the grain, the fade and the noise channel's 0.5 are those of the default."""
-    assert scene_channel_values(1, "road") == pytest.approx((0.5, 0.4, 0.6))  # Table 1: N, L, H
-    assert scene_channel_values(1, "ground") == pytest.approx((0.5, 0.6, 0.4))
-    assert scene_channel_values(2, "road", 0.6) == pytest.approx((0.8, 0.5, 0.2))  # H, N, L
+    """environments.scene_contrast = H − L: the lab reading's 0.2 gives H = 0.6 and L = 0.4,
+    the default 0.6 gives H = 0.8 and L = 0.2; the grain, the fade and the noise channel's 0.5
+    are the same at every contrast."""
+    assert scene_channel_values(1, "road", 0.2) == pytest.approx((0.5, 0.4, 0.6))  # Table 1: N, L, H
+    assert scene_channel_values(1, "ground", 0.2) == pytest.approx((0.5, 0.6, 0.4))
+    assert scene_channel_values(2, "road") == pytest.approx((0.8, 0.5, 0.2))  # H, N, L
     assert scene_channel_values(3, "ground", 0.0) == pytest.approx((0.5, 0.5, 0.5))
     for surface in ("road", "ground"):
-        default, high = scene_texture(2, surface), scene_texture(2, surface, 0, 0.6)
-        assert np.array_equal(default.rgba[..., 3], high.rgba[..., 3])
-        shift = high.rgba[..., :3] - default.rgba[..., :3]
+        low, high = scene_texture(2, surface, 0, 0.2), scene_texture(2, surface, 0, 0.6)
+        assert np.array_equal(low.rgba[..., 3], high.rgba[..., 3])
+        shift = high.rgba[..., :3] - low.rgba[..., :3]
         sign = np.array([1.0, 0.0, -1.0]) * (1 if surface == "road" else -1)  # scene 2 road: H, N, L
         assert np.allclose(shift, 0.2 * sign, atol=1e-6)  # no texel clips at 0.6: the grain is < 0.2
         # H rises as L falls: an equal-weight grey mix sees the same surfaces at every contrast,
         # so the grey control is one experiment whatever environments.scene_contrast says
-        assert np.allclose(high.rgba[..., :3].mean(axis=-1), default.rgba[..., :3].mean(axis=-1), atol=1e-7)
-    assert DEFAULT_SCENE_CONTRAST == 0.2 and colour_scene(1) is colour_scene(1, 0, DEFAULT_SCENE_CONTRAST)
-    assert not np.array_equal(colour_scene(1, 0, 0.6).road.rgba, colour_scene(1).road.rgba)
+        assert np.allclose(high.rgba[..., :3].mean(axis=-1), low.rgba[..., :3].mean(axis=-1), atol=1e-7)
+    assert DEFAULT_SCENE_CONTRAST == 0.6 and colour_scene(1) is colour_scene(1, 0, DEFAULT_SCENE_CONTRAST)
+    assert not np.array_equal(colour_scene(1, 0, 0.2).road.rgba, colour_scene(1).road.rgba)
     with pytest.raises(TextureError, match="scene contrast 1.2: expected H - L in \\[0, 1\\]"):
         scene_texture(1, "road", 0, 1.2)
 

@@ -50,7 +50,8 @@ class CampaignSettings:
 
     base: str = ""
     """Base config TOML file, relative to the spec file ('': roadevo's default, the paper's
-    experiment under the lab reading; e.g. 'readings/first.toml' for another reading). The spec's own ``[base]`` table overrides it, and each variant overrides that."""
+    experiment under the lab reading at the scene contrast 0.6; e.g. 'readings/lab.toml' for the
+    lab reading at 0.2, 'readings/first.toml' for another reading). The spec's own ``[base]`` table overrides it, and each variant overrides that."""
     seeds: tuple[int, ...] = (1,)
     """Seeds every variant is evolved with: one run directory ``DIR/VARIANT/seed-S`` each."""
 

@@ -19,7 +19,9 @@ def register(sub) -> None:
         description=(
             "Evolve CTRNN controllers. Without --config this is the paper's experiment: population 60, "
             "2000 generations, 6 new environments per generation (2 roads x 3 colour scenes), with the gene ranges and "
-            "roulette selection of the research group's own simulator (the 'lab' reading; roadevo's first reading is "
+            "roulette selection of the research group's own simulator and colour scenes whose informative channels "
+            "differ by H - L = 0.6 between road and ground (the 'lab' reading at high contrast; the lab reading at "
+            "the 0.2 of roadevo 0.1.0 is --config experiments/readings/lab.toml, roadevo's first reading "
             "--config experiments/readings/first.toml, docs/readings.md). Beyond the paper, "
             "--config experiments/reliable.toml is roadevo's most reliable configuration so far (four roads per scene "
             "and generation, bends within +-40 degrees, restarts, the worst scene blended into fitness, 4000 generations; "

@@ -146,7 +146,7 @@ class RoadFollowingEnv(gym.Env):
       fidelity contract in them.
     - ``texture_seed``: seed of the procedural textures (evolution's default 0).
     - ``scene_contrast``: H − L of the colour scenes, each informative channel's road/ground
-      difference (evolution's default 0.2; as the config's ``environments.scene_contrast``).
+      difference (evolution's default 0.6; as the config's ``environments.scene_contrast``).
     - ``roads``: the road pool, an int (that many evolution-style roads, 20 tiles, bends
       within ±20°, first bends alternating left and right, drawn from ``road_seed``), a Road
       or a list of Roads. Each (scene, road) world map is built once, on first use.

@@ -103,9 +103,11 @@ def _from_rgb(rgb: np.ndarray, alpha: np.ndarray | None, size_m: float, name: st
 
 SCENE_NOISE_MEAN = 0.50
 """Value of the noise channel in the textures (the sensor replaces it with random draws)."""
-DEFAULT_SCENE_CONTRAST = 0.20
-"""H − L of Table 1, which the paper does not give: H = 0.60 and L = 0.40 about the noise
-channel's mean (``environments.scene_contrast``)."""
+DEFAULT_SCENE_CONTRAST = 0.60
+"""H − L of Table 1, which the paper does not give: H = 0.80 and L = 0.20 about the noise
+channel's mean (``environments.scene_contrast``), from roadevo 0.2.0 on. The runs of 0.1.0
+used 0.2 (H = 0.60, L = 0.40), as the lab reading file does (``experiments/readings/lab.toml``);
+docs/paper-map.md, "Defaults", says why 0.6 replaced it."""
 SCENE_TEXTURE_STD = 0.04
 """Standard deviation of the luminance texture added to every channel, on both surfaces."""
 
