@@ -109,6 +109,20 @@ def test_test1_writes_trials_table2_and_figure4(test1_out):
     assert sorted(a["label"] for a in settings["agents"]) == ["3-0", "3-1"] and settings["top"] == 2
 
 
+def test_test1_of_one_agent_gives_its_trials_as_in_the_runs_test(tiny_run, test1_out, tmp_path):
+    """RUN_DIR:GEN tests that generation's best alone: the same 225 outcomes it has among the
+    run's TOP agents, whichever generation that is."""
+    by_agent = {}
+    for r in _rows(test1_out / "test1.csv"):
+        by_agent.setdefault(r["agent"], []).append(r)
+    generation = int(next(iter(by_agent))[2:])  # the run's fittest-ranked agent, "3-G"
+    out = tmp_path / "one"
+    assert main(["test1", f"{tiny_run}:{generation}", "--out", str(out), "--quiet"]) == 0
+    rows = _rows(out / "test1.csv")
+    assert {r["agent"] for r in rows} == {f"3-{generation}"}
+    assert rows == by_agent[f"3-{generation}"]
+
+
 def test_test2_writes_trials_and_figure6(test2_out):
     rows = _rows(test2_out / "test2.csv")
     assert len(rows) == 2 * 30

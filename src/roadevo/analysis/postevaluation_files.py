@@ -58,15 +58,22 @@ class Test1Files:
     figure4_csv: Path
 
 
+def test1_agents(spec: str | Path, top: int) -> list[Agent]:
+    """The agents Test I takes from ``spec``: a run directory's ``top`` (the paper's selection),
+    or the one agent of ``RUN_DIR:GEN`` or of a genome file (:func:`parse_agent_spec`)."""
+    return select_test1_agents(spec, top) if Path(spec).is_dir() else [parse_agent_spec(str(spec))]
+
+
 def run_test1(run_dirs: list[str | Path], top: int = 100, out: str | Path = "test1", sensor_preset: str | None = None,
               quiet: bool = False, tile_angles: str | None = None, scene_contrast: float | None = None) -> Test1Files:
-    """Test I of the ``top`` agents of each run: test1.csv, Table 2 (Markdown + CSV), Figure 4 (PNG + CSV).
+    """Test I of the ``top`` agents of each run (or of single agents, :func:`test1_agents`): test1.csv,
+    Table 2 (Markdown + CSV), Figure 4 (PNG + CSV).
     ``tile_angles``: the reading of the random roads' angles (None: the one the runs share);
     ``scene_contrast``: H − L of the colour scenes for every agent (None: each run's own)."""
     if scene_contrast is not None:
         scene_high_low(scene_contrast)  # out of range: a TextureError before any work
     started = time.perf_counter()
-    agents = [a for d in run_dirs for a in select_test1_agents(d, top)]
+    agents = [a for d in run_dirs for a in test1_agents(d, top)]
     check_unique_labels(agents)
     out = _prepare_out(out)
     tile_angles = suite_tile_angles(agents) if tile_angles is None else tile_angles

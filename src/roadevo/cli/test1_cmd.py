@@ -33,6 +33,7 @@ Outputs in --out:
 examples:
   roadevo test1 runs/seed-2 runs/seed-6 --out results/test1
   roadevo test1 runs/seed-* --top 20
+  roadevo test1 runs/seed-6:1802 --sensor-preset precise --out results/test1-6-1802
   roadevo test1 runs/absolute-seed-1 --tile-angles cumulative --out results/test1-cumulative
   roadevo test1 runs/high-contrast-seed-1 --scene-contrast 0.2 --out results/test1-at-0.2
 """
@@ -43,11 +44,13 @@ def register(sub) -> None:
         "test1",
         help="post-evaluation Test I: unseen road shapes and start headings (Table 2, Fig. 4)",
         description="Evaluate the fittest individual of each of the TOP generations with the highest best "
-        "fitness of every run on the paper's 225 Test I trials.",
+        "fitness of every run (or single agents: RUN_DIR:GEN, genome files) on the paper's 225 Test I trials.",
         epilog=EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument("run_dirs", nargs="+", type=Path, metavar="RUN_DIR", help="run directory made by `roadevo evolve`")
+    p.add_argument("run_dirs", nargs="+", metavar="RUN_DIR",
+                   help="run directory made by `roadevo evolve` (its TOP agents), RUN_DIR:GEN (the best individual of "
+                   "generation GEN alone) or a genome file (.npy, or .json list of 243 numbers; the default settings)")
     p.add_argument("--top", type=int, default=100, help="generations per run, by best fitness (default: 100, the paper's)")
     p.add_argument("--out", type=Path, default=Path("test1"), help="output directory (default: ./test1)")
     p.add_argument("--sensor-preset", choices=tuple(PRESETS), help="fast-sensor preset (default: each run's own)")
