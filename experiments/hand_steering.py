@@ -4,16 +4,25 @@ Steer towards the side of the 5x5 grid whose green is brighter (rows 1-3, left t
 against right two), at 0.7 of full speed, on 12 seeded evolution-style roads in colour
 scene 3 (green: H on the road). It shows the grid carries what a road follower needs.
 
-    python experiments/hand_steering.py
+    python experiments/hand_steering.py [--scene-contrast 0.2]
+
+(0.2, the colour scenes' contrast up to roadevo 0.1.0, is what docs/results.md measured.)
 """
+
+import argparse
 
 import numpy as np
 
 from roadevo.envs.gymnasium_env import RoadFollowingEnv
+from roadevo.scene.texture import DEFAULT_SCENE_CONTRAST
 
 
-def main(episodes: int = 12, steps: int = 400) -> int:
-    env = RoadFollowingEnv(max_steps=steps)
+def main(argv=None, episodes: int = 12, steps: int = 400) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--scene-contrast", type=float, default=DEFAULT_SCENE_CONTRAST, metavar="C",
+                    help=f"H - L of the colour scenes, in [0, 1] (default {DEFAULT_SCENE_CONTRAST}, evolution's)")
+    args = ap.parse_args(argv)
+    env = RoadFollowingEnv(max_steps=steps, scene_contrast=args.scene_contrast)
     stayed = 0
     for ep in range(episodes):
         obs, info = env.reset(seed=ep, options={"scene": 3, "heading_deg": 0.0})

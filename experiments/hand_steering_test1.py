@@ -18,10 +18,10 @@ scene: a fixed-colour driver, which must fail where its H or L channel is the no
 If the rule completes a road type, that road type is drivable through the grid and the
 evolved agents' failures there are the search's (docs/results.md, "Test I ceiling").
 
-    python experiments/hand_steering_test1.py --out docs/results/hand-steering-test1 \\
+    python experiments/hand_steering_test1.py --out docs/results/hand-steering-test1 --scene-contrast 0.2 \\
         --agent docs/results/lab-campaign/dynamic/seed-113/test1/test1.csv:113-1214 \\
         --agent docs/results/lab-campaign/dynamic/seed-115/test1/test1.csv:115-1978
-    python experiments/hand_steering_test1.py --steering difference --slow 0 0.5 \\
+    python experiments/hand_steering_test1.py --steering difference --slow 0 0.5 --scene-contrast 0.2 \\
         --out docs/results/hand-steering-test1/difference
 """
 
@@ -39,7 +39,7 @@ import numpy as np
 from roadevo.analysis.tables import read_trials_csv
 from roadevo.envs.gymnasium_env import RoadFollowingEnv
 from roadevo.evaluation.postevaluation import DEFAULT_SUITE_SEED, POSTEVAL_MAX_STEPS, TEST1_SCENES, test1_suite
-from roadevo.scene.texture import TABLE1
+from roadevo.scene.texture import DEFAULT_SCENE_CONTRAST, TABLE1
 
 
 COLUMN_OFFSETS = np.arange(5) - 2.0
@@ -87,15 +87,17 @@ class DifferenceRule:
         return wheels_for(self.gain * (road[1:4, 0:2].mean() - road[1:4, 3:5].mean()), self.slow)
 
 
-def run_suite(rule: Rule, mix: str = "scene-aware", suite_seed: int = DEFAULT_SUITE_SEED) -> list[dict]:
+def run_suite(rule: Rule, mix: str = "scene-aware", suite_seed: int = DEFAULT_SUITE_SEED,
+              scene_contrast: float = DEFAULT_SCENE_CONTRAST) -> list[dict]:
     """One row per Test I trial of the rule (``mix``: 'scene-aware' or 'scene-N', see above)."""
-    return run_trials(rule, mix, test1_suite(suite_seed))
+    return run_trials(rule, mix, test1_suite(suite_seed), scene_contrast)
 
 
-def run_trials(rule: Rule, mix: str, trials: list) -> list[dict]:
-    """One row per trial (Test I trials of one suite) of the rule driving with ``mix``."""
+def run_trials(rule: Rule, mix: str, trials: list, scene_contrast: float = DEFAULT_SCENE_CONTRAST) -> list[dict]:
+    """One row per trial (Test I trials of one suite) of the rule driving with ``mix``, in colour
+    scenes of H − L = ``scene_contrast``."""
     roads = list({id(t.road): t.road for t in trials}.values())
-    env = RoadFollowingEnv(scene=list(TEST1_SCENES), roads=roads, max_steps=POSTEVAL_MAX_STEPS)
+    env = RoadFollowingEnv(scene=list(TEST1_SCENES), roads=roads, max_steps=POSTEVAL_MAX_STEPS, scene_contrast=scene_contrast)
     out = []
     for trial in trials:
         road_index = next(i for i, r in enumerate(roads) if r is trial.road)
@@ -183,9 +185,14 @@ def main(argv=None) -> int:
     p.add_argument("--mix", default="scene-aware", choices=["scene-aware", "scene-1", "scene-2", "scene-3"])
     p.add_argument("--agent", action="append", default=[], metavar="TEST1_CSV:AGENT",
                    help="an evolved agent's Test I trials to draw beside the rule in figure.png (repeatable)")
+    p.add_argument("--scene-contrast", type=float, default=DEFAULT_SCENE_CONTRAST, metavar="C",
+                   help=f"H - L of the colour scenes, in [0, 1] (default {DEFAULT_SCENE_CONTRAST}, evolution's; "
+                        "docs/results.md's ceiling was measured at 0.2)")
     p.add_argument("--check-seed", type=int, default=DEFAULT_SUITE_SEED + 1,
                    help="suite seed of the rerun of the best rule on other Test I roads and noise")
     a = p.parse_args(argv)
+    if not 0.0 <= a.scene_contrast <= 1.0:
+        p.error(f"--scene-contrast {a.scene_contrast}: expected H - L in [0, 1]")
     a.out.mkdir(parents=True, exist_ok=True)
     grid, best = [], None
     if a.steering == "centroid":
@@ -193,16 +200,17 @@ def main(argv=None) -> int:
     else:
         rules = [DifferenceRule(*values) for values in itertools.product(a.gain, a.slow)]
     for rule in rules:
-        rows = run_suite(rule, a.mix)
+        rows = run_suite(rule, a.mix, scene_contrast=a.scene_contrast)
         grid.append({**asdict(rule), **summary(rows)})
         print(json.dumps(grid[-1]), flush=True)
         if best is None or grid[-1]["all"] > best[0]["all"]:
             best = (grid[-1], rows, rule)
     write_csv(a.out / "grid.csv", grid)
     write_csv(a.out / "trials.csv", best[1])
-    check = run_suite(best[2], a.mix, a.check_seed)
+    check = run_suite(best[2], a.mix, a.check_seed, a.scene_contrast)
     write_csv(a.out / "check-trials.csv", check)
-    result = {"mix": a.mix, "steering": a.steering, "rule": asdict(best[2]), "suite_seed": DEFAULT_SUITE_SEED, "test1": best[0],
+    result = {"mix": a.mix, "steering": a.steering, "scene_contrast": a.scene_contrast, "rule": asdict(best[2]),
+              "suite_seed": DEFAULT_SUITE_SEED, "test1": best[0],
               "check_seed": a.check_seed, "check": summary(check)}
     (a.out / "summary.json").write_text(json.dumps(result, indent=2) + "\n")
     figure({f"rule, {a.mix}": best[1], **dict(agent_rows(spec) for spec in a.agent)}, a.out / "figure.png")
