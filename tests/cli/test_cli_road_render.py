@@ -180,6 +180,26 @@ def test_render_gallery(tmp_path, capsys):
         assert im.size == (250, 200)
 
 
+def test_render_gallery_shows_the_colour_scenes_at_the_contrast_asked_for(tmp_path, capsys):
+    road_file = tmp_path / "short.json"
+    save_road(straight_road(3), road_file)
+    for contrast in ("0.2", None):
+        extra = ["--scene-contrast", contrast] if contrast else []
+        assert run(capsys, "render", "--road", road_file, "--gallery", tmp_path / f"g-{contrast}", *extra)[0] == 0
+    assert run(capsys, "render", "--road", road_file, "--scene", "2", "--scene-contrast", "0.2",
+               "--out", tmp_path / "one.png")[0] == 0
+    pixels = {}
+    for name, path in (("0.2", tmp_path / "g-0.2" / "camera-scene2.png"), ("default", tmp_path / "g-None" / "camera-scene2.png"),
+                       ("single", tmp_path / "one.png")):
+        with Image.open(path) as im:
+            pixels[name] = np.asarray(im).copy()
+    assert np.array_equal(pixels["0.2"], pixels["single"])  # the gallery's scene 2 is `--scene 2` at that contrast
+    assert not np.array_equal(pixels["0.2"], pixels["default"])
+    for texture_view in ("camera-grass-on-sand.png",):  # the named textures do not depend on it
+        with Image.open(tmp_path / "g-0.2" / texture_view) as a, Image.open(tmp_path / "g-None" / texture_view) as b:
+            assert np.array_equal(np.asarray(a), np.asarray(b))
+
+
 @pytest.mark.parametrize(
     "argv, message",
     [

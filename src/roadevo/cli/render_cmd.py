@@ -154,7 +154,7 @@ def run(args) -> int:
             _write(args.grid_json, lambda p: p.write_text(json.dumps(grids, indent=1) + "\n"))
             print(f"max |reference - fast| = {grids['max_abs_difference']:.5f}")
     if args.gallery:
-        write_gallery(args.gallery, road, pose)
+        write_gallery(args.gallery, road, pose, DEFAULT_SCENE_CONTRAST if args.scene_contrast is None else args.scene_contrast)
     return 0
 
 
@@ -196,10 +196,11 @@ def contrasting_partner(name: str) -> str:
     return max((n for n in TEXTURE_NAMES if n != name), key=lambda n: float(np.linalg.norm(means[n] - means[name])))
 
 
-def gallery_scenes() -> list[tuple[str, str, Scene]]:
-    """(file stem, title, scene): the three colour scenes, then every texture as road on its
-    contrasting partner and as ground under it (pairs that come up twice are kept once)."""
-    out = [(f"scene{k}", f"colour scene {k}", colour_scene(k)) for k in (1, 2, 3)]
+def gallery_scenes(scene_contrast: float = DEFAULT_SCENE_CONTRAST) -> list[tuple[str, str, Scene]]:
+    """(file stem, title, scene): the three colour scenes (H − L = ``scene_contrast``), then every
+    texture as road on its contrasting partner and as ground under it (pairs that come up twice
+    are kept once)."""
+    out = [(f"scene{k}", f"colour scene {k}", colour_scene(k, 0, scene_contrast)) for k in (1, 2, 3)]
     pairs = {}
     for name in TEXTURE_NAMES:
         partner = contrasting_partner(name)
@@ -210,14 +211,15 @@ def gallery_scenes() -> list[tuple[str, str, Scene]]:
     return out
 
 
-def write_gallery(folder: Path, road: Road, pose: np.ndarray) -> list[Path]:
+def write_gallery(folder: Path, road: Road, pose: np.ndarray, scene_contrast: float = DEFAULT_SCENE_CONTRAST) -> list[Path]:
     """Camera views (``camera-*.png``), top-down views (``topdown-*.png``) and one contact sheet
-    of each (``camera-sheet.png``, ``topdown-sheet.png``); returns the paths written."""
+    of each (``camera-sheet.png``, ``topdown-sheet.png``), the colour scenes at H − L =
+    ``scene_contrast``; returns the paths written."""
     from matplotlib.figure import Figure
 
     from roadevo.analysis.topdown import draw_topdown, save_topdown, topdown_extent_m
 
-    entries = gallery_scenes()
+    entries = gallery_scenes(scene_contrast)
     views = [render(scene, road, pose[None])[0] for _, _, scene in entries]
     written = []
 
