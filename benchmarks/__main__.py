@@ -38,7 +38,7 @@ def fidelity_as_used(poses: int) -> dict:
     colour scenes, 'precise' (Test II) in all nine. ``fidelity_mean_abs`` is the largest mean of
     any one scene and ``fidelity_max_abs`` the largest single error, over both; standard's
     texture-scene numbers, which no default uses, are reported beside them."""
-    from benchmarks.fidelity import measure_fidelity
+    from benchmarks.fidelity import CONTRACT, measure_fidelity
 
     out: dict = {}
     worst_mean, worst_max = 0.0, 0.0
@@ -56,7 +56,7 @@ def fidelity_as_used(poses: int) -> dict:
         out[f"fidelity_{preset}_all_scenes_max_abs"] = fid["max_abs_error"]
     out["fidelity_mean_abs"] = worst_mean
     out["fidelity_max_abs"] = worst_max
-    out["fidelity_meets_contract"] = worst_mean <= 0.001 and worst_max <= 0.015
+    out["fidelity_meets_contract"] = worst_mean <= CONTRACT["mean_abs_error"] and worst_max <= CONTRACT["max_abs_error"]
     out["fidelity_scene_contrast"] = fid["scene_contrast"]  # the contract was set at 0.2
     return out
 

@@ -5,18 +5,18 @@ each evaluated with another `--sensor-preset`, compared agent by agent and trial
 
 Prints, per agent, the success in % under each (overall and by scene), the largest difference
 in percentage points, the trials whose outcome changed, and whether any run's solving of all
-three scenes (>= 50 % of each scene's 75 trials) or its best agent changes.
+three scenes (roadevo.evaluation.outcomes.solves_all_scenes) or its best agent changes.
 """
 
 from __future__ import annotations
 
 import argparse
 import csv
+import statistics
 from collections import defaultdict
 from pathlib import Path
 
-SOLVE_FRACTION = 0.5
-
+from roadevo.evaluation.outcomes import sign_test, solves_all_scenes
 
 def read_outcomes(path: Path) -> dict[tuple[str, int], tuple[int, int]]:
     """(agent, trial) -> (scene, success) of a test1.csv."""
@@ -56,23 +56,29 @@ def main(argv=None) -> int:
         d = sb[agent]["all"] - sa[agent]["all"]
         diffs.append(abs(d))
         print(f"| {agent} | {sa[agent]['all']:.1f} | {sb[agent]['all']:.1f} | {d:+.1f} |")
-    same = sum(x == 0 for x in diffs)
-    print(f"largest difference {max(diffs):.2f} points; {same} of {len(diffs)} agents score the same; "
-          f"median |difference| {sorted(diffs)[len(diffs) // 2]:.2f}")
+    signed = [sb[x]["all"] - sa[x]["all"] for x in sa]
+    higher, lower = sum(d > 0 for d in signed), sum(d < 0 for d in signed)
+    print(f"{name_b} higher for {higher} agents, lower for {lower}, the same for {len(signed) - higher - lower} "
+          f"(sign test p = {sign_test(higher, lower):.2f}); mean difference {statistics.mean(signed):+.2f} points, "
+          f"median |difference| {statistics.median(diffs):.2f}, largest {max(diffs):.2f}")
     runs = sorted({agent.split("-")[0] for agent in sa}, key=int)
+    solving = {name_a: 0, name_b: 0}
+    best_moves = []
     for run in runs:
         agents = [x for x in sa if x.split("-")[0] == run]
         best = {}
         for label, s in ((name_a, sa), (name_b, sb)):
             top = max(agents, key=lambda x: (s[x]["all"], x))
-            solved = any(all(s[x][k] >= 100 * SOLVE_FRACTION for k in (1, 2, 3)) for x in agents)
+            solved = any(solves_all_scenes({k: s[x][k] for k in (1, 2, 3)}) for x in agents)
+            solving[label] += solved
             best[label] = (top, s[top]["all"], solved)
+        best_moves.append(abs(best[name_b][1] - best[name_a][1]))
         if best[name_a][2] != best[name_b][2] or best[name_a][0] != best[name_b][0]:
             print(f"run {run}: {name_a} best {best[name_a][0]} {best[name_a][1]:.1f} % (solves: {best[name_a][2]}), "
                   f"{name_b} best {best[name_b][0]} {best[name_b][1]:.1f} % (solves: {best[name_b][2]})")
-    a_solve = sum(any(all(sa[x][k] >= 50 for k in (1, 2, 3)) for x in sa if x.split("-")[0] == r) for r in runs)
-    b_solve = sum(any(all(sb[x][k] >= 50 for k in (1, 2, 3)) for x in sb if x.split("-")[0] == r) for r in runs)
-    print(f"runs solving all three scenes among these agents: {name_a} {a_solve} of {len(runs)}, {name_b} {b_solve} of {len(runs)}")
+    print(f"largest change of a run's best agent's success: {max(best_moves):.2f} points")
+    print(f"runs solving all three scenes among these agents: "
+          + ", ".join(f"{label} {n} of {len(runs)}" for label, n in solving.items()))
     return 0
 
 

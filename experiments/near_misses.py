@@ -1,0 +1,58 @@
+"""The counts behind results.md's campaign sections: which runs miss the solving rule in one
+scene only and whether they perceive colour dynamically, how many fixed mixes fail two scenes
+or more, a seed range's median best Test I, and each run's core-minutes and Test I / II seconds.
+
+    python experiments/near_misses.py SUMMARY_DIR PERCEPTION_DIR --variant high-contrast \\
+        [--from-seed 211] [--runs RUN_DIR ...]
+
+SUMMARY_DIR is an `experiments/summarise_test1.py` output (runs.csv), PERCEPTION_DIR an
+`experiments/colour_perception.py` output (perception.csv) of the same runs; --runs are the
+run directories whose times are summed (the `seconds` of generations.csv and of the tests'
+postevaluation.json).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import statistics
+from pathlib import Path
+
+from roadevo.evaluation.outcomes import SOLVED_PCT
+
+DYNAMIC_NOISE_WEIGHT = 0.2
+"""An agent gives the noise channel at most this in every scene: no fixed mix can (issue 10, item 4)."""
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("summary", type=Path)
+    ap.add_argument("perception", type=Path)
+    ap.add_argument("--variant", required=True, help="the runs.csv variant (group) to count")
+    ap.add_argument("--from-seed", type=int, default=0, help="seeds from this one on for the median (default: all)")
+    ap.add_argument("--runs", nargs="*", type=Path, default=[], help="run directories to time")
+    a = ap.parse_args(argv)
+    runs = [r for r in csv.DictReader(open(a.summary / "runs.csv")) if r["variant"] == a.variant]
+    if not runs:
+        raise SystemExit(f"{a.summary / 'runs.csv'}: no runs of variant {a.variant!r}")
+    dynamic: dict[str, bool] = {}
+    for r in csv.DictReader(open(a.perception / "perception.csv")):
+        dynamic[r["agent"]] = dynamic.get(r["agent"], True) and float(r["noise_weight"]) <= DYNAMIC_NOISE_WEIGHT
+    missed = {r["seed"]: sum(float(r[f"test1_scene{s}_pct"]) < SOLVED_PCT for s in (1, 2, 3)) for r in runs}
+    one = [r for r in runs if missed[r["seed"]] == 1]
+    fixed = [r for r in runs if not dynamic[r["test1_agent"]]]
+    print(f"{len(runs)} runs; one-scene misses {len(one)}, of them dynamic {sum(dynamic[r['test1_agent']] for r in one)}")
+    print(f"fixed mixes {len(fixed)}, failing two scenes or more {sum(missed[r['seed']] >= 2 for r in fixed)}")
+    later = [float(r["test1_success_pct"]) for r in runs if int(r["seed"]) >= a.from_seed]
+    print(f"median best Test I of seeds >= {a.from_seed}: {statistics.median(later):.1f} % ({len(later)} runs)")
+    if a.runs:
+        minutes = [sum(float(g["seconds"]) for g in csv.DictReader(open(d / "generations.csv"))) / 60 for d in a.runs]
+        tests = {t: [json.loads((d / t / "postevaluation.json").read_text())["seconds"] for d in a.runs] for t in ("test1", "test2")}
+        print(f"core-minutes {min(minutes):.0f}-{max(minutes):.0f}; "
+              + "; ".join(f"{t} {min(v):.0f}-{max(v):.0f} s" for t, v in tests.items()))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
