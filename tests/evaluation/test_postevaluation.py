@@ -251,11 +251,13 @@ RESULTS = Path(__file__).resolve().parents[2] / "docs" / "results"
 
 @pytest.mark.slow
 @pytest.mark.parametrize("run_dir, generation", [
-    (RESULTS / "screen" / "runs" / "lab" / "seed-101", 1888),  # the agent of the README's video frame
+    (RESULTS / "screen" / "runs" / "lab" / "seed-101", 1888),  # the lab reading's agent of docs/visualisation.md's second video
     (RESULTS / "lab-campaign" / "dynamic" / "seed-113", 1214),  # the lab reading's best Test I agent (archived run)
     (RESULTS / "sharp-roads-2000" / "sharp-roads-restart" / "seed-201", 1953),  # sharp-roads' best Test I agent
     # docs/results.md's best Test I agent; the repository keeps only its Test I generations' best genomes
     (RESULTS / "worst-scene-late-2000" / "worst-scene-late" / "seed-208", 1972),
+    # the default's best Test I agent (at its scenes' H - L = 0.6) and the README's video frame
+    (RESULTS / "default-more" / "default" / "seed-221", 1996),
 ])
 def test_recorded_test1_of_the_best_lab_agents_is_reproduced(run_dir, generation):
     """Today's code gives the recorded Test I outcome of docs/results.md's lab agents trial by
