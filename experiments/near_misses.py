@@ -1,6 +1,8 @@
 """The counts behind results.md's campaign sections: which runs miss the solving rule in one
-scene only and whether they perceive colour dynamically, how many fixed mixes fail two scenes
-or more, a seed range's median best Test I, and each run's core-minutes and Test I / II seconds.
+scene only (and in which scene) and whether they perceive colour dynamically, how many fixed
+mixes fail two scenes or more, whether one scene is the hardest (each pair of scenes, run by
+run, a sign test on which the best Test I agent does better in), a seed range's median best
+Test I, and each run's core-minutes and Test I / II seconds.
 
     python experiments/near_misses.py SUMMARY_DIR PERCEPTION_DIR --variant high-contrast \\
         [--from-seed 211] [--runs RUN_DIR ...]
@@ -19,7 +21,7 @@ import json
 import statistics
 from pathlib import Path
 
-from roadevo.evaluation.outcomes import SOLVED_PCT
+from roadevo.evaluation.outcomes import SOLVED_PCT, sign_test
 
 DYNAMIC_NOISE_WEIGHT = 0.2
 """An agent gives the noise channel at most this in every scene: no fixed mix can (issue 10, item 4)."""
@@ -44,6 +46,14 @@ def main(argv=None) -> int:
     fixed = [r for r in runs if not dynamic[r["test1_agent"]]]
     print(f"{len(runs)} runs; one-scene misses {len(one)}, of them dynamic {sum(dynamic[r['test1_agent']] for r in one)}")
     print(f"fixed mixes {len(fixed)}, failing two scenes or more {sum(missed[r['seed']] >= 2 for r in fixed)}")
+    pct = {r["seed"]: [float(r[f"test1_scene{s}_pct"]) for s in (1, 2, 3)] for r in runs}
+    by_scene = [sum(pct[r["seed"]][s] < SOLVED_PCT for r in one) for s in range(3)]
+    print("one-scene misses in scene 1, 2, 3: " + ", ".join(map(str, by_scene)))
+    for first, second in ((0, 1), (0, 2), (1, 2)):
+        lower = sum(p[first] < p[second] for p in pct.values())
+        higher = sum(p[first] > p[second] for p in pct.values())
+        print(f"scene {first + 1} below scene {second + 1} in {lower} runs, above in {higher} "
+              f"(sign test p = {sign_test(lower, higher):.2f})")
     later = [float(r["test1_success_pct"]) for r in runs if int(r["seed"]) >= a.from_seed]
     print(f"median best Test I of seeds >= {a.from_seed}: {statistics.median(later):.1f} % ({len(later)} runs)")
     if a.runs:

@@ -28,4 +28,10 @@ def test_counts_one_scene_misses_dynamic_agents_and_fixed_mixes(tmp_path, capsys
     out = capsys.readouterr().out.splitlines()
     assert out[0] == "4 runs; one-scene misses 2, of them dynamic 1"
     assert out[1] == "fixed mixes 2, failing two scenes or more 1"
-    assert out[2] == "median best Test I of seeds >= 3: 35.0 % (2 runs)"
+    assert out[2] == "one-scene misses in scene 1, 2, 3: 1, 0, 1"
+    # scene 1 against 2: 60 > 55, 60 > 55, 10 > 0, 0 < 80; 1 against 3: 60 < 70, 60 > 40, 10 < 70,
+    # 0 < 70; 2 against 3: 55 < 70, 55 > 40, 0 < 70, 80 > 70 (the other variant's run left out)
+    assert out[3] == "scene 1 below scene 2 in 1 runs, above in 3 (sign test p = 0.62)"
+    assert out[4] == "scene 1 below scene 3 in 3 runs, above in 1 (sign test p = 0.62)"
+    assert out[5] == "scene 2 below scene 3 in 2 runs, above in 2 (sign test p = 1.00)"
+    assert out[6] == "median best Test I of seeds >= 3: 35.0 % (2 runs)"
