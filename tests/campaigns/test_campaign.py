@@ -175,7 +175,7 @@ def test_base_file_inline_base_and_variant_layer(tmp_path):
     assert (b.trial.max_steps, b.trial.perception) == (60, "fixed")
 
 
-def test_damaged_run_directories_in_a_campaign(local_campaign, single_runs, tmp_path):
+def test_damaged_run_directories_in_a_campaign(local_campaign, single_runs, tmp_path, capsys):
     spec_file, finished = local_campaign
     out = tmp_path / "out"
     shutil.copytree(finished, out)
@@ -198,6 +198,9 @@ def test_damaged_run_directories_in_a_campaign(local_campaign, single_runs, tmp_
         run_campaign(load_spec(spec_file), out, Backend(workers=1), quiet=True)
     assert "1 of 4 runs failed (the others are complete)" in str(e.value)
     assert "grey/seed-5" in str(e.value) and "checkpoint.npz: missing, but generations.csv records 2 generations" in str(e.value)
+    # said on stderr when it happened as well, quiet or not
+    said = capsys.readouterr().err
+    assert f"grey/seed-5 ({gone}) failed; the other runs go on: {gone / 'checkpoint.npz'}: missing" in said
     (trunc / "checkpoint.damaged.npz").unlink()
     assert_same_run(trunc, single_runs / "dynamic" / "seed-4")
 

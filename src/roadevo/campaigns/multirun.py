@@ -20,6 +20,7 @@ from __future__ import annotations
 import multiprocessing
 import os
 import queue as queue_module
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Callable
@@ -206,6 +207,17 @@ class Progress:
             self.done[index] = self.totals[index] = summary.generations
         self.refresh()
 
+    def failed(self, index: int, error: RoadevoError) -> None:
+        """Say at once, even with ``quiet``, which run failed and why: a campaign goes on for
+        hours after it, and only names every failure again when all its runs have ended."""
+        run = self.plan[index]
+        message = f"{run.label} ({run.out}) failed; the other runs go on: {error}"
+        if self.bar is not None:
+            self.bar.write(message, file=sys.stderr)
+        else:
+            print(message, file=sys.stderr, flush=True)
+        self.finished(index, None)
+
     def refresh(self) -> None:
         if self.bar is None:
             return
@@ -249,9 +261,10 @@ def execute_runs(plan: list[PlannedRun], backend: Backend = Backend(), generatio
     def finished(index, summary=None, error=None):
         if error is not None:
             failures[index] = error
+            progress.failed(index, error)
         else:
             summaries[index] = summary
-        progress.finished(index, summary)
+            progress.finished(index, summary)
 
     try:
         if not todo:
