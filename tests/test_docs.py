@@ -75,3 +75,13 @@ def test_every_repository_path_in_the_command_line_help_exists():
 def test_the_help_check_sees_paths_and_not_urls():
     assert help_paths("see docs/results.md, or --config experiments/readings/first.toml. "
                       "https://x.org/docs/a.md runs/docs/x") == ["docs/results.md", "experiments/readings/first.toml"]
+
+
+def test_every_campaign_spec_is_in_campaigns_md_s_table():
+    """docs/campaigns.md's table of campaigns names every spec in experiments/, so that a new
+    campaign is not found only by reading results.md."""
+    table = (ROOT / "docs" / "campaigns.md").read_text()
+    specs = sorted((ROOT / "experiments").glob("*.campaign.toml"))
+    assert specs
+    missing = [s.name for s in specs if f"(../experiments/{s.name})" not in table]
+    assert not missing, f"docs/campaigns.md, 'The campaigns of results.md': no row for {missing}"
