@@ -260,7 +260,7 @@ RESULTS = Path(__file__).resolve().parents[2] / "docs" / "results"
     (RESULTS / "default-more" / "default" / "seed-221", 1996),
 ])
 def test_recorded_test1_of_the_best_lab_agents_is_reproduced(run_dir, generation):
-    """Today's code gives the recorded Test I outcome of docs/results.md's lab agents trial by
+    """Today's code gives the recorded Test I outcome of docs/results.md's best agents trial by
     trial, so the recorded Table 2 and Figure 4 still hold."""
     from roadevo.analysis.tables import read_trials_csv
     from roadevo.evaluation.agents import load_agent, run_label
