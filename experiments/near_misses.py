@@ -22,9 +22,7 @@ import statistics
 from pathlib import Path
 
 from roadevo.evaluation.outcomes import SOLVED_PCT, sign_test
-
-DYNAMIC_NOISE_WEIGHT = 0.2
-"""An agent gives the noise channel at most this in every scene: no fixed mix can (issue 10, item 4)."""
+from roadevo.evaluation.perception import NOISE_WEIGHT_LIMIT
 
 
 def main(argv=None) -> int:
@@ -40,13 +38,13 @@ def main(argv=None) -> int:
         raise SystemExit(f"{a.summary / 'runs.csv'}: no runs of variant {a.variant!r}")
     dynamic: dict[str, bool] = {}
     for r in csv.DictReader(open(a.perception / "perception.csv")):
-        dynamic[r["agent"]] = dynamic.get(r["agent"], True) and float(r["noise_weight"]) <= DYNAMIC_NOISE_WEIGHT
-    missed = {r["seed"]: sum(float(r[f"test1_scene{s}_pct"]) < SOLVED_PCT for s in (1, 2, 3)) for r in runs}
+        dynamic[r["agent"]] = dynamic.get(r["agent"], True) and float(r["noise_weight"]) <= NOISE_WEIGHT_LIMIT
+    pct = {r["seed"]: [float(r[f"test1_scene{s}_pct"]) for s in (1, 2, 3)] for r in runs}
+    missed = {seed: sum(p < SOLVED_PCT for p in scenes) for seed, scenes in pct.items()}
     one = [r for r in runs if missed[r["seed"]] == 1]
     fixed = [r for r in runs if not dynamic[r["test1_agent"]]]
     print(f"{len(runs)} runs; one-scene misses {len(one)}, of them dynamic {sum(dynamic[r['test1_agent']] for r in one)}")
     print(f"fixed mixes {len(fixed)}, failing two scenes or more {sum(missed[r['seed']] >= 2 for r in fixed)}")
-    pct = {r["seed"]: [float(r[f"test1_scene{s}_pct"]) for s in (1, 2, 3)] for r in runs}
     by_scene = [sum(pct[r["seed"]][s] < SOLVED_PCT for r in one) for s in range(3)]
     print("one-scene misses in scene 1, 2, 3: " + ", ".join(map(str, by_scene)))
     for first, second in ((0, 1), (0, 2), (1, 2)):
