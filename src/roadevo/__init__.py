@@ -32,6 +32,7 @@ _PUBLIC = {
     "TrialResults": "roadevo.trial.engine",
     "TRACE_COLUMNS": "roadevo.trial.engine",
     "N_GENES": "roadevo.controller.ctrnn",
+    "genome_length": "roadevo.controller.ctrnn",
     "evaluate": "roadevo.api",
     "replay_trial": "roadevo.api",
     "replay": "roadevo.evaluation.replay",

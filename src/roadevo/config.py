@@ -17,7 +17,7 @@ from pathlib import Path
 
 from roadevo.camera.camera import Camera
 from roadevo.camera.sensor import PRESETS
-from roadevo.controller.ctrnn import LEGACY_GENE_KEYS, GeneRanges
+from roadevo.controller.ctrnn import LEGACY_GENE_KEYS, GeneRanges, genome_length
 from roadevo.errors import ConfigError
 from roadevo.optim import OPTIMIZER_NAMES, OptimizerConfig
 from roadevo.optim.ga_operators import SELECTION_SCHEMES, GAParams
@@ -74,6 +74,12 @@ class TrialConfig:
     """Width of the noise channel's draws, independent per grid cell and step:
     U(0.5 − a/2, 0.5 + a/2). 1 (U(0, 1), the harshest reading of the paper's "randomly
     varied with noise") is the default; smaller values are milder readings."""
+    reversal_neuron: bool = False
+    """Beyond the paper (its Discussion's proposal): give the network an eighth output neuron
+    that, while it fires above 0.5, reverses every sensor value (v → 1 − v), so that one
+    evolved strategy may serve a road lighter or darker than its ground. Adds 6 genes (249 in
+    all; the paper's 243 keep their places). It follows ``perception``: updated every step
+    when 'dynamic', held at its start value otherwise."""
 
 
 @dataclass(frozen=True)
@@ -103,6 +109,11 @@ class ExperimentConfig:
     camera: Camera = field(default_factory=Camera)
     run: RunConfig = field(default_factory=RunConfig)
     optimizer: OptimizerConfig = field(default_factory=OptimizerConfig)
+
+    @property
+    def n_genes(self) -> int:
+        """The genes of the run's networks: 243, or 249 with the reversal neuron."""
+        return genome_length(self.trial.reversal_neuron)
 
 
 # (low, high) inclusive bounds of numeric fields, by dotted key

@@ -105,3 +105,33 @@ def test_one_euler_step_by_hand():
 def test_bad_genome_shape():
     with pytest.raises(ValueError, match="243"):
         decode(np.zeros(10))
+
+
+def test_the_reversal_neurons_genes_follow_the_papers_243():
+    """Beyond the paper: six hidden→reversal weights appended, in the hidden→output range; the
+    paper's 243 genes keep their places and their decoding."""
+    assert ctrnn.genome_length(False) == N_GENES and ctrnn.genome_length(True) == N_GENES + 6 == 249
+    covered = np.zeros(ctrnn.N_GENES_WITH_REVERSAL, int)
+    for _, lo, hi, _ in ctrnn.layout_table(reversal_neuron=True):
+        covered[lo:hi] += 1
+    assert np.all(covered == 1)
+    g = np.random.default_rng(4).random(ctrnn.N_GENES_WITH_REVERSAL)
+    g[ctrnn.W_REVERSAL] = [0.0, 0.25, 0.5, 0.75, 1.0, 0.1]
+    with_it, without = decode(g, LAB), decode(g[:N_GENES], LAB)
+    np.testing.assert_array_equal(with_it.w_reversal, [-10.0, -5.0, 0.0, 5.0, 10.0, -8.0])  # -10 + 20 gene
+    assert without.w_reversal is None and not without.has_reversal and with_it.has_reversal
+    for name in ("w_in", "w_hh", "w_out", "tau", "bias_hidden", "bias_input", "bias_output", "gain"):
+        np.testing.assert_array_equal(getattr(with_it, name), getattr(without, name))
+    with pytest.raises(ValueError, match="249 with the reversal neuron"):
+        decode(np.zeros(244))
+
+
+def test_reversal_rate_by_hand():
+    """f_rev = σ(Σ_j w_j σ(y_j + β_j) + β_O): genes 0.5 put every bias at 0, so each hidden rate
+    is σ(0) = 1/2 at rest and the rate is σ(Σ w_j / 2)."""
+    g = np.full(ctrnn.N_GENES_WITH_REVERSAL, 0.5)
+    g[ctrnn.W_REVERSAL] = [1.0, 1.0, 0.5, 0.5, 0.5, 0.0]  # w = 10, 10, 0, 0, 0, -10
+    net = decode(g, LAB)
+    assert math.isclose(ctrnn.reversal_rate(net, np.zeros(6)), 1 / (1 + math.exp(-5.0)), rel_tol=1e-15)
+    with pytest.raises(ValueError, match="no reversal neuron"):
+        ctrnn.reversal_rate(decode(g[:N_GENES], LAB), np.zeros(6))

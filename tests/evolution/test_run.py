@@ -328,3 +328,39 @@ def test_unrecoverable_checkpoints_are_named(two_saves):
     (run / "checkpoint.prev.npz").write_bytes(b"")
     with pytest.raises(RunDirError, match=r"no usable checkpoint: .*checkpoint.npz: damaged checkpoint.*checkpoint.prev.npz: damaged"):
         evolve(None, run, resume=True)
+
+
+def test_a_run_with_the_reversal_neuron_evolves_resumes_and_is_post_evaluated(tmp_path):
+    """Beyond the paper: ``trial.reversal_neuron`` makes every genome 249 genes long, through
+    evolution, resumption, the run directory and post-evaluation."""
+    from roadevo.evaluation import postevaluation as pe
+    from roadevo.evaluation.agents import load_agent, run_config
+
+    reversing = {**SMALL, "trial": {**SMALL["trial"], "reversal_neuron": True}}
+    evolve(config_from_dict({**reversing, "generations": 3}), tmp_path / "short")
+    evolve(None, tmp_path / "short", resume=True, generations=6)
+    evolve(config_from_dict(reversing), tmp_path / "long")
+    assert deterministic_columns(tmp_path / "short") == deterministic_columns(tmp_path / "long")
+    best = np.load(tmp_path / "long" / "best_genomes.npy")
+    assert best.shape == (6, 249)
+    evolve(config_from_dict(SMALL), tmp_path / "plain")
+    assert deterministic_columns(tmp_path / "plain") != deterministic_columns(tmp_path / "long")
+    agent = load_agent(tmp_path / "long", 5)
+    assert agent.genome.shape == (249,) and run_config(agent).trial.reversal_neuron
+    outcome = pe.evaluate_agents([agent], pe.test1_suite()[:2])
+    assert outcome.steps.shape == (1, 2) and np.all(outcome.steps > 0)
+    # a genome file carries no config: its length says whether it has the reversal neuron
+    np.save(tmp_path / "g.npy", best[5])
+    assert run_config(load_agent(tmp_path / "g.npy")).trial.reversal_neuron
+    np.testing.assert_array_equal(pe.evaluate_agents([load_agent(tmp_path / "g.npy")], pe.test1_suite()[:2]).steps, outcome.steps)
+
+
+def test_a_checkpoint_of_the_other_genome_length_is_refused(tmp_path):
+    from roadevo.errors import RunDirError
+
+    evolve(config_from_dict({**SMALL, "generations": 2}), tmp_path / "r")
+    toml = (tmp_path / "r" / "config.toml").read_text()
+    (tmp_path / "r" / "config.toml").write_text(toml.replace("[trial]\n", "[trial]\nreversal_neuron = true\n", 1)
+                                                .replace("reversal_neuron = false\n", "", 1))
+    with pytest.raises(RunDirError, match=r"checkpoint 'population' has shape \(8, 243\), expected \(8, 249\)"):
+        evolve(None, tmp_path / "r", resume=True, generations=4)

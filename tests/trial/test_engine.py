@@ -4,7 +4,9 @@ import numba
 import numpy as np
 import pytest
 
+from roadevo.controller import ctrnn
 from roadevo.evaluation.oracle import oracle_trial
+from roadevo.trial import engine
 from roadevo.scene.road import bend_road, straight_road
 from roadevo.scene.scenes import colour_scene
 from roadevo.trial.engine import Environment, TrialEngine, TrialSettings
@@ -185,3 +187,52 @@ def test_a_second_process_loads_the_kernels_from_numbas_disk_cache():
         out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True).stdout.split()
     hits, misses = map(int, out)
     assert hits == 1 and misses == 0
+
+
+@pytest.mark.parametrize("perception", ["dynamic", "fixed"])
+def test_the_reversal_neuron_matches_the_oracle(six_environments, perception):
+    settings = TrialSettings(perception=perception, reversal_neuron=True)
+    genomes = np.random.default_rng(1).random((4, ctrnn.N_GENES_WITH_REVERSAL))
+    res = TrialEngine(six_environments, settings).run(genomes, trace=True)
+    reversed_col = engine.TRACE_COLUMNS.index("reversed")
+    seen = set()
+    for i in range(genomes.shape[0]):
+        for e in (0, 2, 4):
+            summary, trace = oracle_trial(genomes[i], six_environments[e], settings)
+            n = res.steps[i, e]
+            assert summary["steps"] == n
+            assert np.allclose(res.trace[i, e, :n], trace, rtol=0, atol=1e-9)
+            assert math.isclose(res.fitness[i, e], summary["fitness"], rel_tol=1e-12, abs_tol=1e-9)
+            flags = res.trace[i, e, :n, reversed_col]
+            seen.update(np.unique(flags))
+            if perception == "fixed":
+                assert np.all(flags == flags[0])  # held at its start, as the mix is
+    assert seen == {0.0, 1.0}  # both states were exercised
+
+
+def test_a_firing_reversal_neuron_reverses_what_the_network_sees(six_environments):
+    """Genes 0.5 put the biases at 0, so the hidden neurons start at σ(0) = 1/2: reversal weights
+    of +10 each drive the neuron to σ(30), far above 1/2, and -10 each to σ(-30), far below."""
+    g = _genomes(1, 3)[0]
+    g[ctrnn.BIAS_HIDDEN] = 0.5
+    g[ctrnn.BIAS_OUTPUT] = 0.5
+    g[ctrnn.W_HH] = 0.5
+    g[ctrnn.W_IN] = 0.5  # the hidden potentials stay at 0: the reversal neuron keeps its start state
+    on, off = np.concatenate([g, np.ones(6)]), np.concatenate([g, np.zeros(6)])
+    plain = TrialEngine(six_environments[:3]).run(g[None], trace=True)
+    reversing = TrialEngine(six_environments[:3], TrialSettings(reversal_neuron=True)).run(np.stack([on, off]), trace=True)
+    first = engine.TRACE_SENSOR
+    np.testing.assert_allclose(reversing.trace[0, :, 0, first:], 1.0 - plain.trace[0, :, 0, first:], rtol=0, atol=1e-15)
+    assert np.all(reversing.trace[0, :, :, engine.TRACE_REVERSED][reversing.trace[0, :, :, 0] >= 0] == 1.0)
+    # never firing, it changes nothing: the 243-gene network's trials, bit for bit
+    for name in ("fitness", "steps", "tiles_reached", "final_pose"):
+        np.testing.assert_array_equal(getattr(reversing, name)[1], getattr(plain, name)[0])
+    np.testing.assert_array_equal(np.delete(reversing.trace[1], engine.TRACE_REVERSED, axis=-1),
+                                  np.delete(plain.trace[0], engine.TRACE_REVERSED, axis=-1))
+
+
+def test_genomes_must_match_the_settings_reversal_neuron(six_environments):
+    with pytest.raises(ValueError, match=r"\(n, 249\) for networks with the reversal neuron \(trial.reversal_neuron = true\)"):
+        TrialEngine(six_environments[:1], TrialSettings(reversal_neuron=True)).run(_genomes(1))
+    with pytest.raises(ValueError, match=r"\(n, 243\) for networks without"):
+        TrialEngine(six_environments[:1]).run(np.full((1, 249), 0.5))

@@ -13,6 +13,12 @@ Outputs (0-based 0..6 = the paper's neurons 32..38): M_L = f33 − f32, M_R = f3
 Genotype layout (243 genes in [0, 1]; slices below): weights sensor→hidden (25×6,
 row = sensor), hidden→hidden (6×6, row = source), hidden→output (6×7, row = source);
 then 6 τ, 6 hidden biases, β_I, β_O, and the gain g.
+
+Beyond the paper (its Discussion's proposal for agents that follow a road in one ordering of
+its textures only): an optional eighth output, the *reversal neuron*, f_rev = σ(Σ_j w_j f_j + β_O)
+over the hidden neurons with the outputs' shared bias. While f_rev > 0.5 every mixed sensor
+value v reaches the sensor neurons as 1 − v. Its 6 weights are appended to the genome
+(genes 243..248, the hidden→output range), so the paper's 243 genes keep their places.
 """
 
 from __future__ import annotations
@@ -51,8 +57,21 @@ BIAS_OUTPUT = BIAS_INPUT + 1
 GAIN = BIAS_OUTPUT + 1
 N_GENES = GAIN + 1
 """243 for 25-6-7: 228 weights + 6 time constants + 8 biases + 1 gain."""
-W_IN_START, W_HH_START, W_OUT_START, TAU_START, BIAS_HIDDEN_START = (
-    part.start for part in (W_IN, W_HH, W_OUT, TAU, BIAS_HIDDEN))
+W_REVERSAL = _after(GAIN, N_HIDDEN)
+"""Hidden→reversal-neuron weights, present only in a genome with the reversal neuron."""
+N_GENES_WITH_REVERSAL = W_REVERSAL.stop
+"""249: the paper's 243 genes and the reversal neuron's 6 weights."""
+GENOME_LENGTHS = (N_GENES, N_GENES_WITH_REVERSAL)
+"""The genome lengths a network can have: without and with the reversal neuron."""
+REVERSAL_THRESHOLD = 0.5
+"""The reversal neuron reverses the sensor values while its firing rate is above this."""
+W_IN_START, W_HH_START, W_OUT_START, TAU_START, BIAS_HIDDEN_START, W_REVERSAL_START = (
+    part.start for part in (W_IN, W_HH, W_OUT, TAU, BIAS_HIDDEN, W_REVERSAL))
+
+
+def genome_length(reversal_neuron: bool) -> int:
+    """Genes of a network without (243) or with (249) the reversal neuron."""
+    return N_GENES_WITH_REVERSAL if reversal_neuron else N_GENES
 
 
 @dataclass(frozen=True)
@@ -103,6 +122,11 @@ class Network:
     bias_input: float
     bias_output: float
     gain: float
+    w_reversal: np.ndarray | None = None  # (6,) hidden→reversal neuron; None without one
+
+    @property
+    def has_reversal(self) -> bool:
+        return self.w_reversal is not None
 
 
 def _lin(gene, lo_hi):
@@ -111,10 +135,10 @@ def _lin(gene, lo_hi):
 
 
 def decode(genome: np.ndarray, ranges: GeneRanges = GeneRanges()) -> Network:
-    """Map one genotype (243,) to network parameters."""
+    """Map one genotype (243,), or (249,) with the reversal neuron, to network parameters."""
     g = np.asarray(genome, dtype=np.float64)
-    if g.shape != (N_GENES,):
-        raise ValueError(f"a genome has {N_GENES} genes, got shape {g.shape}")
+    if g.ndim != 1 or g.size not in GENOME_LENGTHS:
+        raise ValueError(f"a genome has {N_GENES} genes ({N_GENES_WITH_REVERSAL} with the reversal neuron), got shape {g.shape}")
     p = decode_batch(g[None, :], ranges)[0]
     return Network(
         w_in=p[W_IN].reshape(N_INPUTS, N_HIDDEN),
@@ -125,21 +149,26 @@ def decode(genome: np.ndarray, ranges: GeneRanges = GeneRanges()) -> Network:
         bias_input=float(p[BIAS_INPUT]),
         bias_output=float(p[BIAS_OUTPUT]),
         gain=float(p[GAIN]),
+        w_reversal=p[W_REVERSAL].copy() if g.size == N_GENES_WITH_REVERSAL else None,
     )
 
 
 def decode_batch(genomes: np.ndarray, ranges: GeneRanges = GeneRanges()) -> np.ndarray:
-    """Decoded parameters of many genomes as one float64 array (n, 243) in the genome's own layout
-    (weights, then τ, biases and gain in parameter units) — the form the Numba engine reads."""
+    """Decoded parameters of many genomes as one float64 array (n, 243) — (n, 249) with the
+    reversal neuron — in the genome's own layout (weights, then τ, biases and gain in parameter
+    units, then the reversal neuron's weights) — the form the Numba engine reads."""
     g = np.asarray(genomes, dtype=np.float64)
-    if g.ndim != 2 or g.shape[1] != N_GENES:
-        raise ValueError(f"genomes must be (n, {N_GENES}), got {g.shape}")
+    if g.ndim != 2 or g.shape[1] not in GENOME_LENGTHS:
+        raise ValueError(f"genomes must be (n, {N_GENES}), or (n, {N_GENES_WITH_REVERSAL}) with the reversal neuron, got {g.shape}")
     out = np.empty_like(g)
-    for part, lo_hi in (
+    parts = [
         (W_IN, ranges.weight_input), (W_HH, ranges.weight_hidden), (W_OUT, ranges.weight_output),
         (BIAS_HIDDEN, ranges.bias_hidden), (BIAS_INPUT, ranges.bias_input), (BIAS_OUTPUT, ranges.bias_output),
         (GAIN, ranges.gain),
-    ):
+    ]
+    if g.shape[1] == N_GENES_WITH_REVERSAL:
+        parts.append((W_REVERSAL, ranges.weight_output))
+    for part, lo_hi in parts:
         out[:, part] = _lin(g[:, part], lo_hi)
     lo, hi = ranges.tau
     out[:, TAU] = lo * (hi / lo) ** g[:, TAU]
@@ -153,6 +182,13 @@ def sigmoid(x):
 def outputs(net: Network, hidden_state: np.ndarray) -> np.ndarray:
     """Output firing rates f32..f38 (7,) from the hidden potentials (equation 3)."""
     return sigmoid(sigmoid(hidden_state + net.bias_hidden) @ net.w_out + net.bias_output)
+
+
+def reversal_rate(net: Network, hidden_state: np.ndarray) -> float:
+    """The reversal neuron's firing rate from the hidden potentials (as equation 3)."""
+    if not net.has_reversal:
+        raise ValueError("this network has no reversal neuron (a genome of 243 genes)")
+    return float(sigmoid(sigmoid(hidden_state + net.bias_hidden) @ net.w_reversal + net.bias_output))
 
 
 def euler_step(net: Network, hidden_state: np.ndarray, inputs: np.ndarray, dt: float = 0.2) -> np.ndarray:
@@ -172,7 +208,7 @@ def motor_and_colour(f_out: np.ndarray) -> tuple[float, float, float, float, flo
     return float(m_left), float(m_right), float(mix[0]), float(mix[1]), float(mix[2])
 
 
-def layout_table() -> list[tuple[str, int, int, str]]:
+def layout_table(reversal_neuron: bool = False) -> list[tuple[str, int, int, str]]:
     """(name, first gene, last gene + 1, the GeneRanges field that maps it) for docs and tests."""
     i, h, o = N_INPUTS, N_HIDDEN, N_OUTPUTS
     return [
@@ -184,4 +220,4 @@ def layout_table() -> list[tuple[str, int, int, str]]:
         ("bias sensors beta_I", BIAS_INPUT, BIAS_INPUT + 1, "bias_input"),
         ("bias outputs beta_O", BIAS_OUTPUT, BIAS_OUTPUT + 1, "bias_output"),
         ("gain g", GAIN, GAIN + 1, "gain"),
-    ]
+    ] + ([(f"w hidden->reversal neuron ({h})", W_REVERSAL.start, W_REVERSAL.stop, "weight_output")] if reversal_neuron else [])

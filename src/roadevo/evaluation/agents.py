@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
 from roadevo.config import ExperimentConfig, load_config
-from roadevo.controller.ctrnn import N_GENES
+from roadevo.controller.ctrnn import GENOME_LENGTHS, N_GENES, N_GENES_WITH_REVERSAL
 from roadevo.errors import GenomeError, RunDirError
 from roadevo.evolution.rundir import (BEST_GENOMES_FILE, CONFIG_FILE, RUN_DIR_PREFIX, best_genome_of, load_best_genomes,
                                       read_generations)
@@ -25,9 +25,10 @@ class Agent:
 
 
 def validate_genome(values, source: str) -> np.ndarray:
-    g = np.asarray(values, dtype=np.float64).reshape(-1) if np.size(values) == N_GENES else None
+    g = np.asarray(values, dtype=np.float64).reshape(-1) if np.size(values) in GENOME_LENGTHS else None
     if g is None:
-        raise GenomeError(f"{source}: a genome holds {N_GENES} numbers, got {np.size(values)}")
+        raise GenomeError(f"{source}: a genome holds {N_GENES} numbers ({GENOME_LENGTHS[1]} with the reversal neuron), "
+                          f"got {np.size(values)}")
     if not np.all(np.isfinite(g)):
         raise GenomeError(f"{source}: genome has non-finite values (gene {int(np.flatnonzero(~np.isfinite(g))[0])})")
     if g.min() < 0 or g.max() > 1:
@@ -37,7 +38,7 @@ def validate_genome(values, source: str) -> np.ndarray:
 
 
 def load_genome_file(path: str | Path) -> np.ndarray:
-    """A genome from ``.npy`` (243 numbers) or ``.json`` (a list of 243 numbers)."""
+    """A genome from ``.npy`` (243 numbers, or 249 with the reversal neuron) or ``.json`` (a list of them)."""
     p = Path(path)
     if not p.exists():
         raise GenomeError(f"{p}: genome file not found")
@@ -85,7 +86,11 @@ def load_agent(spec: str | Path, generation: int | None = None) -> Agent:
 
 
 def run_config(agent: Agent):
-    """The config of the run an agent came from (defaults for genome files)."""
+    """The config of the run an agent came from; for a genome file the defaults, with the
+    reversal neuron when the genome has its genes (its length is the only thing it says)."""
     if agent.run_dir is not None and (agent.run_dir / CONFIG_FILE).exists():
         return load_config(agent.run_dir / CONFIG_FILE)
-    return ExperimentConfig()
+    cfg = ExperimentConfig()
+    if agent.genome.size == N_GENES_WITH_REVERSAL:
+        cfg = replace(cfg, trial=replace(cfg.trial, reversal_neuron=True))
+    return cfg

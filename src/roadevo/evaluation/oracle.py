@@ -13,7 +13,8 @@ import numpy as np
 
 from roadevo._random import noise_channel_value, uniform_at_numpy
 from roadevo.camera.sensor import sense_numpy
-from roadevo.controller.ctrnn import N_HIDDEN, N_INPUTS, decode, euler_step, motor_and_colour, outputs
+from roadevo.controller.ctrnn import (N_HIDDEN, N_INPUTS, REVERSAL_THRESHOLD, decode, euler_step, motor_and_colour, outputs,
+                                     reversal_rate)
 from roadevo.robot.kinematics import differential_drive
 from roadevo.scene.road import tile_at
 from roadevo.trial.engine import NONFINITE_TRIAL_FITNESS, TRACE_COLUMNS, Environment, TrialEngine, TrialSettings
@@ -25,11 +26,18 @@ def oracle_trial(genome: np.ndarray, env: Environment, settings: TrialSettings =
     engine = TrialEngine([env], settings)  # only for its world map and sky table: the sensor's data
     sensor = engine.sensor
     net = decode(genome, settings.genes)
+    if net.has_reversal != settings.reversal_neuron:
+        raise ValueError(f"a genome of {len(genome)} genes under trial.reversal_neuron = {settings.reversal_neuron}")
     robot = settings.robot
     hidden = np.zeros(N_HIDDEN)
     _, _, alpha, beta, gamma = motor_and_colour(outputs(net, hidden))
     if settings.perception == "grey":
         alpha = beta = gamma = 1.0 / 3.0
+
+    def reverses(hidden_state) -> bool:
+        return settings.reversal_neuron and reversal_rate(net, hidden_state) > REVERSAL_THRESHOLD
+
+    reversed_ = reverses(hidden)
     x, y, heading = env.road.centres[0, 0], env.road.centres[0, 1], env.start_heading
     x0, y0 = x, y
     rows = []
@@ -40,6 +48,8 @@ def oracle_trial(genome: np.ndarray, env: Environment, settings: TrialSettings =
             raw[:, env.scene.noise_channel] = noise_channel_value(uniform_at_numpy(env.noise_seed, t * N_INPUTS + np.arange(N_INPUTS)),
                                                                  settings.noise_amplitude)
         mixed = raw @ np.array([alpha, beta, gamma])
+        if reversed_:
+            mixed = 1.0 - mixed
         hidden = euler_step(net, hidden, mixed, robot.step_s)
         m_left, m_right, a2, b2, g2 = motor_and_colour(outputs(net, hidden))
         s_left, s_right = m_left * robot.max_wheel_speed_mm_s, m_right * robot.max_wheel_speed_mm_s
@@ -48,12 +58,14 @@ def oracle_trial(genome: np.ndarray, env: Environment, settings: TrialSettings =
             nonfinite = True
             break
         used = (alpha, beta, gamma)
+        reversed_used = float(reversed_)
         if settings.perception == "dynamic":
             alpha, beta, gamma = a2, b2, g2
+            reversed_ = reverses(hidden)
         wheel_sum += wheel_term(s_left, s_right, robot.max_wheel_speed_mm_s)
         x, y, heading = differential_drive(x, y, heading, s_left, s_right, robot.track_m, robot.step_s)
         now = tile_at(env.road, x, y, settings.on_road_radius_m)
-        rows.append([t, x, y, heading, s_left, s_right, *used, float(now >= 0), now, *mixed])
+        rows.append([t, x, y, heading, s_left, s_right, *used, float(now >= 0), now, reversed_used, *mixed])
         if now < 0:
             left = True
             break

@@ -21,7 +21,6 @@ import numba
 import numpy as np
 
 from roadevo.config import ExperimentConfig, config_to_toml, load_config
-from roadevo.controller.ctrnn import N_GENES
 from roadevo.errors import RunDirError
 from roadevo.evolution.rundir import (BEST_GENOMES_FILE, CHECKPOINT_FILE, CONFIG_FILE, GENERATIONS_FILE, RunState,
                                       archived_state, atomic_write_bytes, has_checkpoint, load_checkpoint, read_generations, require_run_dir, save_checkpoint)
@@ -48,6 +47,7 @@ def trial_settings(cfg: ExperimentConfig) -> TrialSettings:
         max_steps=cfg.trial.max_steps, robot=cfg.robot, fitness=cfg.fitness, genes=cfg.genes,
         on_road_radius_m=cfg.trial.on_road_radius_m, sensor_preset=cfg.trial.sensor_preset,
         perception=cfg.trial.perception, noise_amplitude=cfg.trial.noise_amplitude,
+        reversal_neuron=cfg.trial.reversal_neuron,
     )
 
 
@@ -77,7 +77,7 @@ def initial_state(cfg: ExperimentConfig) -> RunState:
 def _start(opt: Optimizer, params, cfg: ExperimentConfig, init_stream: int, generation: int):
     """The optimiser started on ``init_stream`` and asked for ``generation``'s genomes: the run's
     first start (STREAM_INITIAL, generation 0) or a restart (STREAM_RESTART)."""
-    started = opt.init(rng=rng_for(cfg, init_stream, generation), params=params, n_genes=N_GENES)
+    started = opt.init(rng=rng_for(cfg, init_stream, generation), params=params, n_genes=cfg.n_genes)
     return opt.ask(rng=rng_for(cfg, STREAM_ASK, generation), state=started, params=params)
 
 

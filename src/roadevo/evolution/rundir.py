@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from roadevo.config import ExperimentConfig
-from roadevo.controller.ctrnn import N_GENES
+from roadevo.controller.ctrnn import GENOME_LENGTHS, N_GENES
 from roadevo.errors import RunDirError
 from roadevo.optim import get_optimizer
 
@@ -116,6 +116,10 @@ def _checkpoint_checksum(arrays: dict[str, np.ndarray]) -> str:
     return h.hexdigest()
 
 
+def _genome_width_text(n_genes: int) -> str:
+    return f"{n_genes}" if n_genes == N_GENES else f"{n_genes} (with the reversal neuron)"
+
+
 def save_checkpoint(out: Path, cfg: ExperimentConfig, state: RunState) -> None:
     """Write generations.csv, best_genomes.npy and the checkpoint, each atomically (temp + rename).
     The checkpoint goes last: whatever it says was done is already on disk in the other two.
@@ -124,13 +128,14 @@ def save_checkpoint(out: Path, cfg: ExperimentConfig, state: RunState) -> None:
     later (disk, copy, hand) costs only the generations since the one before it."""
     atomic_write_bytes(out / GENERATIONS_FILE, _csv_text(record_columns(cfg), state.records).encode())
     buf = io.BytesIO()
-    np.save(buf, np.array(state.best_genomes).reshape(-1, N_GENES))
+    n_genes = cfg.n_genes
+    np.save(buf, np.array(state.best_genomes).reshape(-1, n_genes))
     atomic_write_bytes(out / BEST_GENOMES_FILE, buf.getvalue())
     arrays = {
         "next_generation": np.array(state.next_generation, dtype=np.int64),
         "population": np.asarray(state.population),
         "records": np.array([[r[c] for c in record_columns(cfg)] for r in state.records], dtype=np.float64).reshape(len(state.records), -1),
-        "best_genomes": np.array(state.best_genomes).reshape(-1, N_GENES),
+        "best_genomes": np.array(state.best_genomes).reshape(-1, n_genes),
         **{OPTIMIZER_PREFIX + k: v for k, v in state.optimizer_state.items()},
     }
     buf = io.BytesIO()
@@ -177,7 +182,8 @@ def _read_checkpoint(path: Path, cfg: ExperimentConfig, csv_rows: list[dict] | N
     if not 0 <= n <= cfg.generations:
         raise RunDirError(f"{path}: checkpoint at generation {n} does not fit the run's {cfg.generations} generations (config.toml)")
     population, population_key = _population_size(cfg)
-    expected = {"population": (population, N_GENES), "records": (n, len(cols)), "best_genomes": (n, N_GENES)}
+    n_genes = cfg.n_genes
+    expected = {"population": (population, n_genes), "records": (n, len(cols)), "best_genomes": (n, n_genes)}
     for name, shape in expected.items():
         if arrays[name].shape != shape:
             raise RunDirError(f"{path}: checkpoint '{name}' has shape {arrays[name].shape}, expected {shape} "
@@ -271,7 +277,10 @@ def archived_state(out: Path, cfg: ExperimentConfig) -> RunState | None:
         return None
     if [r["generation"] for r in records] != list(range(cfg.generations)):
         raise RunDirError(f"{out / GENERATIONS_FILE}: damaged: its generations are not 0..{cfg.generations - 1} in order")
-    return RunState(next_generation=cfg.generations, population=np.empty((0, N_GENES)), records=records, best_genomes=list(best))
+    if best.shape[1] != cfg.n_genes:
+        raise RunDirError(f"{out}: its best genomes have {best.shape[1]} genes, but its config.toml's networks have "
+                          f"{_genome_width_text(cfg.n_genes)} (trial.reversal_neuron)")
+    return RunState(next_generation=cfg.generations, population=np.empty((0, best.shape[1])), records=records, best_genomes=list(best))
 
 
 def read_generations(run_dir: str | Path) -> list[dict]:
@@ -300,8 +309,9 @@ def load_best_genomes(run_dir: str | Path) -> np.ndarray:
         return _load_kept_best_genomes(p / KEPT_BEST_GENOMES_FILE)
     path = require_run_dir(run_dir, BEST_GENOMES_FILE) / BEST_GENOMES_FILE
     g = np.load(path)
-    if g.ndim != 2 or g.shape[1] != N_GENES:
-        raise RunDirError(f"{path}: expected an array (generations, {N_GENES}), got {g.shape}")
+    if g.ndim != 2 or g.shape[1] not in GENOME_LENGTHS:
+        raise RunDirError(f"{path}: expected an array (generations, {N_GENES}) (or {GENOME_LENGTHS[1]} genes with the "
+                          f"reversal neuron), got {g.shape}")
     return g
 
 
@@ -316,13 +326,14 @@ def _load_kept_best_genomes(path: Path) -> np.ndarray:
         raise
     except (OSError, ValueError, EOFError, zipfile.BadZipFile, zlib.error) as e:
         raise RunDirError(f"{path}: damaged, not a readable .npz ({type(e).__name__}: {e})") from None
-    if n.shape != () or generations.ndim != 1 or genomes.shape != (generations.size, N_GENES):
-        raise RunDirError(f"{path}: expected generations (k,), genomes (k, {N_GENES}) and one n_generations, "
-                          f"got {generations.shape}, {genomes.shape} and {n.shape}")
+    if (n.shape != () or generations.ndim != 1 or genomes.ndim != 2 or genomes.shape[0] != generations.size
+            or genomes.shape[1] not in GENOME_LENGTHS):
+        raise RunDirError(f"{path}: expected generations (k,), genomes (k, {N_GENES}) (or {GENOME_LENGTHS[1]} genes with "
+                          f"the reversal neuron) and one n_generations, got {generations.shape}, {genomes.shape} and {n.shape}")
     n = int(n)
     if generations.size and (np.any(np.diff(generations) <= 0) or generations[0] < 0 or generations[-1] >= n):
         raise RunDirError(f"{path}: 'generations' must rise strictly within 0..{n - 1}")
-    full = np.full((n, N_GENES), np.nan)
+    full = np.full((n, genomes.shape[1]), np.nan)
     full[generations] = genomes
     return full
 

@@ -25,8 +25,9 @@ from roadevo._random import noise_channel_value_jit, uniform_at
 from roadevo.camera.camera import Camera
 from roadevo.camera.sensor import PRESETS, FastSensor, build_sensor_maps, sense_one
 from roadevo.controller.ctrnn import (
-    BIAS_HIDDEN_START, BIAS_INPUT, BIAS_OUTPUT, GAIN, LEFT_MINUS, LEFT_PLUS, N_GENES, N_HIDDEN, N_INPUTS, N_OUTPUTS, OUT_ALPHA,
-    OUT_BETA, OUT_GAMMA, RIGHT_MINUS, RIGHT_PLUS, TAU_START, W_HH_START, W_IN_START, W_OUT_START, GeneRanges, decode_batch,
+    BIAS_HIDDEN_START, BIAS_INPUT, BIAS_OUTPUT, GAIN, LEFT_MINUS, LEFT_PLUS, N_HIDDEN, N_INPUTS, N_OUTPUTS, OUT_ALPHA,
+    OUT_BETA, OUT_GAMMA, REVERSAL_THRESHOLD, RIGHT_MINUS, RIGHT_PLUS, TAU_START, W_HH_START, W_IN_START, W_OUT_START,
+    W_REVERSAL_START, GeneRanges, decode_batch, genome_length,
 )
 from roadevo.robot.kinematics import RobotParams, differential_drive_jit
 from roadevo.scene.road import ON_ROAD_RADIUS_M, Road
@@ -34,12 +35,13 @@ from roadevo.scene.scenes import Scene
 from roadevo.scene.world_map import MapBuffer
 from roadevo.trial.fitness import NONFINITE_TRIAL_FITNESS, FitnessParams, trial_fitness_jit, wheel_term_jit
 
-TRACE_STATE = ("t", "x", "y", "heading", "s_left", "s_right", "alpha", "beta", "gamma", "on_road", "tile")
+TRACE_STATE = ("t", "x", "y", "heading", "s_left", "s_right", "alpha", "beta", "gamma", "on_road", "tile", "reversed")
 TRACE_COLUMNS = TRACE_STATE + tuple(f"sensor_{i}" for i in range(N_INPUTS))
-"""Columns of a per-step trace: the state after step t, the wheel speeds (mm/s) and colour
-weights used in it, and the 25 mixed sensor values it saw."""
-TRACE_T, TRACE_X, TRACE_Y, TRACE_HEADING, TRACE_S_LEFT, TRACE_S_RIGHT, TRACE_ALPHA, TRACE_BETA, TRACE_GAMMA, TRACE_ON_ROAD, TRACE_TILE = range(
-    len(TRACE_STATE))
+"""Columns of a per-step trace: the state after step t, the wheel speeds (mm/s), colour
+weights and sensor reversal (1 while the reversal neuron reversed the sensor values, else 0)
+used in it, and the 25 sensor values it saw (mixed, and reversed when it was)."""
+(TRACE_T, TRACE_X, TRACE_Y, TRACE_HEADING, TRACE_S_LEFT, TRACE_S_RIGHT, TRACE_ALPHA, TRACE_BETA, TRACE_GAMMA, TRACE_ON_ROAD, TRACE_TILE,
+ TRACE_REVERSED) = range(len(TRACE_STATE))
 TRACE_SENSOR = len(TRACE_STATE)
 """Trace column indices (the kernel writes them by name); ``TRACE_SENSOR + c`` is sensor c."""
 
@@ -82,6 +84,14 @@ class TrialSettings:
     (the network's initial α, β, γ, set by its genes, held for the whole trial)."""
     noise_amplitude: float = 1.0
     """The noise channel's draws are U(0.5 − a/2, 0.5 + a/2) (1: U(0, 1))."""
+    reversal_neuron: bool = False
+    """Networks have the reversal neuron (:mod:`roadevo.controller.ctrnn`; genomes of 249 genes).
+    It follows the perception mode: updated every step when 'dynamic', else held at its start."""
+
+    @property
+    def n_genes(self) -> int:
+        """The genome length these trials take."""
+        return genome_length(self.reversal_neuron)
 
 
 DYNAMIC, GREY, FIXED = 0, 1, 2
@@ -115,15 +125,17 @@ def scalar_values(robot: RobotParams, fitness: FitnessParams, on_road_radius_m: 
                 lam=float(fitness.stayed_on_road_factor), noise_amplitude=float(noise_amplitude))
 
 
-TrialScalars = NamedTuple("TrialScalars", [*SCALAR_FIELDS, ("perception", int), ("stop_at_penultimate", bool)])
+TrialScalars = NamedTuple("TrialScalars", [*SCALAR_FIELDS, ("perception", int), ("stop_at_penultimate", bool), ("reversal", bool)])
 TrialScalars.__doc__ = """The scalars every trial of one engine call shares, as the kernels take them (by name): the
-:data:`SCALAR_FIELDS`, then ``perception`` (a value of ``PERCEPTION_MODES``) and ``stop_at_penultimate``."""
+:data:`SCALAR_FIELDS`, then ``perception`` (a value of ``PERCEPTION_MODES``), ``stop_at_penultimate`` and
+``reversal`` (the networks have the reversal neuron)."""
 
 
 def trial_scalars(s: TrialSettings, max_steps: int) -> TrialScalars:
     """The :class:`TrialScalars` of trials of ``max_steps`` steps under the settings ``s``."""
     return TrialScalars(**scalar_values(s.robot, s.fitness, s.on_road_radius_m, s.noise_amplitude, max_steps),
-                        perception=PERCEPTION_MODES[s.perception], stop_at_penultimate=bool(s.stop_at_penultimate))
+                        perception=PERCEPTION_MODES[s.perception], stop_at_penultimate=bool(s.stop_at_penultimate),
+                        reversal=bool(s.reversal_neuron))
 
 
 class EnvironmentTables(NamedTuple):
@@ -198,10 +210,19 @@ def _outputs(p, f_hid, f_out):
 
 
 @njit_serial
+def _reverses(p, f_hid):
+    """Whether the reversal neuron, at the hidden firing rates ``f_hid``, reverses the sensor values."""
+    acc = 0.0
+    for j in range(N_HIDDEN):
+        acc += p[W_REVERSAL_START + j] * f_hid[j]
+    return _sigmoid(acc + p[BIAS_OUTPUT]) > REVERSAL_THRESHOLD
+
+
+@njit_serial
 def run_trial(p, e, envs, trial, maps, tables, result, trace):
     """One robot in environment ``e`` of the :class:`EnvironmentTables` ``envs``, under the
     :class:`TrialScalars` ``trial``, seeing through the world maps and sensor tables.
-    ``p``: decoded parameters (243,) in genome layout. Writes ``result`` (the ``RESULT_SLOTS``)
+    ``p``: decoded parameters (243,), or (249,) with the reversal neuron, in genome layout. Writes ``result`` (the ``RESULT_SLOTS``)
     and, if ``trace`` has rows, one row per step (the ``TRACE_COLUMNS``)."""
     record = trace.shape[0] > 0
     world = envs.world_of_env[e]
@@ -220,6 +241,7 @@ def run_trial(p, e, envs, trial, maps, tables, result, trace):
     alpha, beta, gamma = f_out[OUT_ALPHA] / mix_sum, f_out[OUT_BETA] / mix_sum, f_out[OUT_GAMMA] / mix_sum
     if trial.perception == GREY:
         alpha, beta, gamma = 1.0 / 3.0, 1.0 / 3.0, 1.0 / 3.0
+    reversed_ = trial.reversal and _reverses(p, f_hid)
     x0, y0 = x, y
     radius2 = trial.radius * trial.radius
     penultimate = centres.shape[0] - 2
@@ -238,6 +260,8 @@ def run_trial(p, e, envs, trial, maps, tables, result, trace):
                 raw[c, noise_channel] = noise_channel_value_jit(uniform_at(noise_seed, base + np.uint64(c)), trial.noise_amplitude)
         for c in range(N_INPUTS):
             value = alpha * raw[c, 0] + beta * raw[c, 1] + gamma * raw[c, 2]
+            if reversed_:
+                value = 1.0 - value
             f_in[c] = _sigmoid(gain * value + p[BIAS_INPUT])
             if record:
                 trace[t, TRACE_SENSOR + c] = value
@@ -263,8 +287,10 @@ def run_trial(p, e, envs, trial, maps, tables, result, trace):
             trace[t, TRACE_ALPHA] = alpha
             trace[t, TRACE_BETA] = beta
             trace[t, TRACE_GAMMA] = gamma
+            trace[t, TRACE_REVERSED] = 1.0 if reversed_ else 0.0
         if trial.perception == DYNAMIC:
             alpha, beta, gamma = f_out[OUT_ALPHA] / mix_sum, f_out[OUT_BETA] / mix_sum, f_out[OUT_GAMMA] / mix_sum
+            reversed_ = trial.reversal and _reverses(p, f_hid)
         wheel_sum += wheel_term_jit(s_left, s_right, s_max)
         x, y, heading = differential_drive_jit(x, y, heading, s_left, s_right, trial.track, step_s)
         steps = t + 1
@@ -353,15 +379,21 @@ class TrialEngine:
             world_of_env=self._world_of_env,
         )
 
+    def _check_width(self, genomes: np.ndarray) -> None:
+        n = self.settings.n_genes
+        if genomes.ndim != 2 or genomes.shape[1] != n:
+            with_or_without = "with" if self.settings.reversal_neuron else "without"
+            raise ValueError(f"genomes must be (n, {n}) for networks {with_or_without} the reversal neuron "
+                             f"(trial.reversal_neuron = {str(self.settings.reversal_neuron).lower()}), got {genomes.shape}")
+
     @property
     def n_environments(self) -> int:
         return len(self.environments)
 
     def run(self, genomes: np.ndarray, trace: bool = False, max_steps: int | None = None) -> TrialResults:
-        """Every genome (n, 243) on every environment."""
+        """Every genome (n, 243), or (n, 249) with the reversal neuron, on every environment."""
         genomes = np.atleast_2d(np.asarray(genomes, dtype=np.float64))
-        if genomes.ndim != 2 or genomes.shape[1] != N_GENES:
-            raise ValueError(f"genomes must be (n, {N_GENES}), got {genomes.shape}")
+        self._check_width(genomes)
         n_g, n_e = genomes.shape[0], self.n_environments
         genome_of = np.repeat(np.arange(n_g), n_e)
         env_of = np.tile(np.arange(n_e), n_g)
@@ -372,6 +404,7 @@ class TrialEngine:
         """Chosen (genome, environment) pairs; flat result arrays."""
         s = self.settings
         steps = s.max_steps if max_steps is None else int(max_steps)
+        self._check_width(np.atleast_2d(genomes))
         params = decode_batch(genomes, s.genes)
         n = genome_of.size
         results = np.empty((n, N_RESULTS))
