@@ -1,6 +1,8 @@
 """Test II of one or more agents in a few numbers (issue 10, item 3): per agent, its success
 over all trials, how many of the 15 texture pairs it solves (the mean of a pair's two orderings
-at least 0.5), its best pairs, and the pair the paper names as unsolvable (sand / asphalt 2).
+at least 0.5), how many it follows both ways and how many one way only (each ordering's own
+success at least 0.5: the paper's "not able to follow both reversals of road and ground
+textures"), its best pairs, and the pair the paper names as unsolvable (sand / asphalt 2).
 
     python experiments/summarise_test2.py docs/results/sharp-roads-2000/*/seed-*/test2 --out DIR
 
@@ -41,8 +43,10 @@ def agent_summaries(figure6_csv: Path) -> list[dict]:
         share = [float(r["mean_success"]) for r in pairs]
         best = sorted(pairs, key=lambda r: -float(r["mean_success"]))[:3]
         hard = [r for r in pairs if {r["texture_a"], r["texture_b"]} == UNSOLVABLE]
+        ways = [(float(r["a_on_b_success_pct"]) >= 100 * SOLVED) + (float(r["b_on_a_success_pct"]) >= 100 * SOLVED) for r in pairs]
         out.append({"agent": agent, "source": str(figure6_csv.parent), "pairs": len(pairs),
                     "success_pct": success[agent], "pairs_solved": sum(s >= SOLVED for s in share),
+                    "pairs_both_ways": ways.count(2), "pairs_one_way_only": ways.count(1),
                     "best_pairs": "; ".join(f"{r['texture_a']}/{r['texture_b']} {100 * float(r['mean_success']):.0f} %" for r in best),
                     "sand_asphalt2_pct": "" if not hard else
                     f"{float(hard[0]['a_on_b_success_pct']):.0f} / {float(hard[0]['b_on_a_success_pct']):.0f}"})
@@ -57,10 +61,11 @@ def figure6_rows(figure6_csv: Path, agent: str) -> list[dict]:
 
 
 def markdown(rows: list[dict]) -> str:
-    lines = ["| agent | Test II success % | pairs solved (of 15) | best pairs (mean of both orderings) | sand on asphalt 2 / asphalt 2 on sand, % |",
-             "|---|---:|---:|---|---|"]
-    lines += [f"| {r['agent']} | {r['success_pct']:.1f} | {r['pairs_solved']} | {r['best_pairs']} | {r['sand_asphalt2_pct'] or '—'} |"
-              for r in rows]
+    lines = ["| agent | Test II success % | pairs solved (of 15) | both ways | one way only | best pairs (mean of both orderings) | "
+             "sand on asphalt 2 / asphalt 2 on sand, % |",
+             "|---|---:|---:|---:|---:|---|---|"]
+    lines += [f"| {r['agent']} | {r['success_pct']:.1f} | {r['pairs_solved']} | {r['pairs_both_ways']} | {r['pairs_one_way_only']} | "
+              f"{r['best_pairs']} | {r['sand_asphalt2_pct'] or '—'} |" for r in rows]
     return "\n".join(lines) + "\n"
 
 
