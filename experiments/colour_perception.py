@@ -60,7 +60,8 @@ def main(argv=None) -> None:
                              noise_weight=round(s.noise_weight, 3),
                              informative_weights=" / ".join(f"{'RGB'[c]} {s.mean_weights[c]:.2f}" for c in informative),
                              settle_steps_median=s.settle_step_median, success_pct=round(s.success_pct, 1),
-                             dynamic=int(perceives_dynamically(strategies))))
+                             dynamic=int(perceives_dynamically(strategies)),
+                             reversed_pct="" if s.reversed_share is None else round(100 * s.reversed_share, 1)))
         print(f"{agent.label}: noise weights " + ", ".join(f"scene {s.scene} {s.noise_weight:.2f}" for s in strategies)
               + f"; success " + ", ".join(f"{s.success_pct:.0f} %" for s in strategies))
     with open(args.out / "perception.csv", "w", newline="") as f:
@@ -69,11 +70,14 @@ def main(argv=None) -> None:
         w.writerows(rows)
     n = len(args.runs)
     lo, hi = wilson_interval(dynamic, n)
-    lines = ["| agent | scene | noise channel | α | β | γ | noise weight | settles after (steps, median) | Test I success % |",
-             "|---|---:|---|---:|---:|---:|---:|---:|---:|"]
+    reversal = any(r["reversed_pct"] != "" for r in rows)  # a column only for networks with the reversal neuron
+    lines = ["| agent | scene | noise channel | α | β | γ | noise weight | settles after (steps, median) | Test I success % |"
+             + (" reversed, % of steps |" if reversal else ""),
+             "|---|---:|---|---:|---:|---:|---:|---:|---:|" + ("---:|" if reversal else "")]
     lines += [f"| {r['agent']} | {r['scene']} | {r['noise_channel']} | {r['alpha']:.2f} | {r['beta']:.2f} | {r['gamma']:.2f} | "
               f"{r['noise_weight']:.2f} | {r['settle_steps_median']:g} | "
-              f"{r['success_pct']:.1f} |" for r in rows]
+              f"{r['success_pct']:.1f} |" + (f" {r['reversed_pct'] if r['reversed_pct'] != '' else '—'} |" if reversal else "")
+              for r in rows]
     lines += ["", f"Runs whose agent gives the noise channel <= {NOISE_WEIGHT_LIMIT} in every scene: {dynamic} of {n} "
               f"(95 % interval {lo:.2f}–{hi:.2f})."]
     (args.out / "perception.md").write_text("\n".join(lines) + "\n")

@@ -30,3 +30,17 @@ def test_fixed_mix_straight_driver(tmp_path):
     assert all(s.settle_step_median == 0 for s in strategies)
     assert all(s.success_pct == 100.0 for s in strategies)  # the straight road at heading 0
     assert strategies[0].weights_over_time.shape[1] == 3
+
+
+def test_the_share_of_reversed_steps_of_a_network_with_the_reversal_neuron():
+    """Reversal weights of +10 (genes 1) over hidden neurons that all fire near 1 keep the
+    neuron far above 1/2 in every step; weights of -10 keep it below. Without the neuron: None."""
+    trials = [t for t in postevaluation.test1_suite() if t.heading_deg == 0.0 and t.road_kind == "straight"]
+    genome = straight_driver_genome()
+    always = colour_strategy(Agent(np.concatenate([genome, np.ones(6)]), "always"), trials)
+    never = colour_strategy(Agent(np.concatenate([genome, np.zeros(6)]), "never"), trials)
+    assert [s.reversed_share for s in always] == [1.0, 1.0, 1.0]
+    assert [s.reversed_share for s in never] == [0.0, 0.0, 0.0]
+    assert [s.reversed_share for s in colour_strategy(Agent(genome, "plain"), trials)] == [None, None, None]
+    # never reversing, it is the plain network: the same mixes
+    assert [s.mean_weights for s in never] == [s.mean_weights for s in colour_strategy(Agent(genome, "plain"), trials)]

@@ -26,6 +26,7 @@ NOISE_WEIGHT_LIMIT = 0.2
 SETTLE_TOLERANCE = 0.05
 """A mix has settled once every weight stays within this distance of its mean over the trial's second half."""
 WEIGHT_COLUMNS = slice(TRACE_COLUMNS.index("alpha"), TRACE_COLUMNS.index("gamma") + 1)
+REVERSED_COLUMN = TRACE_COLUMNS.index("reversed")
 
 
 @dataclass(frozen=True)
@@ -46,6 +47,9 @@ class SceneStrategy:
     """Test I success in this scene, from the same trials."""
     weights_over_time: np.ndarray
     """(steps, 3): mean α, β, γ at each step over the trials still running (NaN when none is)."""
+    reversed_share: float | None = None
+    """Share of the steps (of every trial) in which the reversal neuron reversed the sensor values;
+    None for a network without one."""
 
 
 def settle_step(weights: np.ndarray, tolerance: float = SETTLE_TOLERANCE) -> int:
@@ -64,7 +68,7 @@ def colour_strategy(agent: Agent, trials: list[Test1Trial] | None = None, chunk:
     cfg = run_config(agent)
     settings = postevaluation_settings(cfg)
     trials = test1_suite(tile_angles=cfg.environments.tile_angles) if trials is None else trials
-    traces, steps, success = [], [], []
+    traces, reversed_flags, steps, success = [], [], [], []
     buffer = MapBuffer()
     for start in range(0, len(trials), chunk):
         part = trials[start : start + chunk]
@@ -72,6 +76,7 @@ def colour_strategy(agent: Agent, trials: list[Test1Trial] | None = None, chunk:
                              settings, cfg.camera, buffer)
         res = engine.run(agent.genome[None], trace=True)
         traces.extend(res.trace[0, :, :, WEIGHT_COLUMNS])
+        reversed_flags.extend(res.trace[0, :, :, REVERSED_COLUMN])
         steps.extend(res.steps[0])
         success.extend(res.tiles_reached[0] >= np.array([t.road.n_tiles - 2 for t in part]))
         del engine, res
@@ -86,10 +91,13 @@ def colour_strategy(agent: Agent, trials: list[Test1Trial] | None = None, chunk:
         with np.errstate(invalid="ignore", divide="ignore"):
             over_time = np.where(running > 0, np.nansum(stacked, axis=0) / running, np.nan)
         mean = every_step.mean(axis=0)
+        reversed_share = (float(np.concatenate([reversed_flags[i][: steps[i]] for i in idx]).mean())
+                          if settings.reversal_neuron else None)
         out.append(SceneStrategy(
             scene=scene, noise_channel=noise, trials=len(idx), mean_weights=tuple(float(v) for v in mean),
             noise_weight=float(mean[noise]), settle_step_median=float(np.median([settle_step(r) for r in runs])),
             success_pct=100.0 * float(np.mean([success[i] for i in idx])), weights_over_time=over_time,
+            reversed_share=reversed_share,
         ))
     return out
 
