@@ -155,3 +155,21 @@ def test_still_frame_and_bad_options(files, tmp_path, capsys):
                  str(still), "--still-step", "9"]) == 2
     assert "error" in capsys.readouterr().err
 
+
+
+def test_a_reversing_network_is_shown_seeing_the_reversed_values(files):
+    """With the reversal neuron firing (weights +10 over hidden neurons near 1), what the
+    controller saw is 1 − the mix of the raw grids, and the frame's numbers say REVERSED."""
+    d, _ = files
+    scene = make_scene(2)
+    genome = np.concatenate([straight_driver_genome(), np.ones(6)])
+    settings = TrialSettings(reversal_neuron=True)
+    rec = record_trial(genome, scene, load(d / "straight.json"), 0.0, 20, 77, settings)
+    raw = rec.raw_grids.copy()
+    raw[:, :, scene.noise_channel] = uniform_at_numpy(77, np.arange(rec.steps * 25)).reshape(rec.steps, 25)
+    mixed = np.einsum("tcj,tj->tc", raw, rec.trace[:, COL["alpha"] : COL["alpha"] + 3])
+    np.testing.assert_allclose(1.0 - mixed, rec.trace[:, COL["sensor_0"] :], atol=1e-12)
+    drawer = video.FrameDrawer(rec, DPI)
+    assert "REVERSED" in drawer._numbers(3, left=False)[6]
+    plain = record_trial(straight_driver_genome(), scene, load(d / "straight.json"), 0.0, 20, 77, TrialSettings())
+    assert "REVERSED" not in video.FrameDrawer(plain, DPI)._numbers(3, left=False)[6]

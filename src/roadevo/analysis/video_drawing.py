@@ -225,7 +225,8 @@ class FrameDrawer(FrameLayout):
             f"tiles reached {self.reached[t]:3d} of {rec.road.n_tiles} (on {now})",
             f"fitness so far {rec.fitness_so_far[t]:8.2f}",
             f"wheels L {sl:+6.1f}  R {sr:+6.1f} mm/s",
-            f"α {abg[0]:.3f}  β {abg[1]:.3f}  γ {abg[2]:.3f}",
+            f"α {abg[0]:.3f}  β {abg[1]:.3f}  γ {abg[2]:.3f}"
+            + ("   REVERSED" if rec.settings.reversal_neuron and row[COL["reversed"]] == 1.0 else ""),
             status,
         ]
 
