@@ -7,14 +7,19 @@ from helpers import load_experiment
 HEADER = "agent,texture_a,texture_b,label,a_on_b_trials,a_on_b_success_pct,b_on_a_trials,b_on_a_success_pct,dark_portion,light_portion,mean_success\n"
 
 
-def test_success_pairs_solved_and_the_unsolvable_pair(tmp_path, capsys):
-    script = load_experiment("summarise_test2")
+def _test2_dir(tmp_path, rows: str):
+    """A Test II output directory holding only a figure6.csv of ``rows``."""
     d = tmp_path / "test2"
     d.mkdir()
-    (d / "figure6.csv").write_text(HEADER +
-                                   "1-5,grass,sand,x,75,100,75,80,0.5,0.4,0.9\n"
-                                   "1-5,sand,asphalt2,x,75,10,75,0,0.05,0,0.05\n"
-                                   "1-5,grass,asphalt1,x,75,50,75,50,0.25,0.25,0.5\n")
+    (d / "figure6.csv").write_text(HEADER + rows)
+    return d
+
+
+def test_success_pairs_solved_and_the_unsolvable_pair(tmp_path, capsys):
+    script = load_experiment("summarise_test2")
+    d = _test2_dir(tmp_path, "1-5,grass,sand,x,75,100,75,80,0.5,0.4,0.9\n"
+                             "1-5,sand,asphalt2,x,75,10,75,0,0.05,0,0.05\n"
+                             "1-5,grass,asphalt1,x,75,50,75,50,0.25,0.25,0.5\n")
     assert script.main([str(d), "--out", str(tmp_path / "out")]) == 0
     row = script.agent_summaries(d / "figure6.csv")[0]
     assert row["success_pct"] == pytest.approx(100 * (0.9 + 0.05 + 0.5) / 3)
@@ -46,13 +51,10 @@ def test_pairs_followed_both_ways_and_one_way_only(tmp_path):
     """Each ordering on its own: 100 / 80 and 50 / 50 both ways, 90 / 20 one way (solved on its
     mean, 0.55), 10 / 0 neither."""
     script = load_experiment("summarise_test2")
-    d = tmp_path / "test2"
-    d.mkdir()
-    (d / "figure6.csv").write_text(HEADER +
-                                   "1-5,grass,sand,x,75,100,75,80,0.5,0.4,0.9\n"
-                                   "1-5,grass,asphalt1,x,75,50,75,50,0.25,0.25,0.5\n"
-                                   "1-5,sand,blue-asphalt,x,75,90,75,20,0.45,0.1,0.55\n"
-                                   "1-5,sand,asphalt2,x,75,10,75,0,0.05,0,0.05\n")
+    d = _test2_dir(tmp_path, "1-5,grass,sand,x,75,100,75,80,0.5,0.4,0.9\n"
+                             "1-5,grass,asphalt1,x,75,50,75,50,0.25,0.25,0.5\n"
+                             "1-5,sand,blue-asphalt,x,75,90,75,20,0.45,0.1,0.55\n"
+                             "1-5,sand,asphalt2,x,75,10,75,0,0.05,0,0.05\n")
     row = script.agent_summaries(d / "figure6.csv")[0]
     assert (row["pairs_solved"], row["pairs_both_ways"], row["pairs_one_way_only"]) == (3, 2, 1)
     assert "| 1-5 | 50.0 | 3 | 2 | 1 |" in script.markdown([row])
