@@ -57,11 +57,15 @@ def _best_rate(fn, repeats: int) -> tuple[float, float]:
     return best, steps
 
 
-def engine_full_length(population: int = 60, threads: int | None = None, repeats: int = 3, preset: str = "standard") -> float:
-    """Robot-steps/s with every trial forced to run all 180 steps (paper batch: 60 × 6)."""
+def engine_full_length(population: int = 60, threads: int | None = None, repeats: int = 3, preset: str = "standard",
+                       reversal_neuron: bool = False) -> float:
+    """Robot-steps/s with every trial forced to run all 180 steps (paper batch: 60 × 6).
+    ``reversal_neuron``: networks with the reversal neuron, firing throughout (its weights at +10)."""
     envs = full_length_environments()
-    engine = TrialEngine(envs, TrialSettings(sensor_preset=preset))
+    engine = TrialEngine(envs, TrialSettings(sensor_preset=preset, reversal_neuron=reversal_neuron))
     genomes = cruising_genomes(population)
+    if reversal_neuron:
+        genomes = np.concatenate([genomes, np.ones((population, ctrnn.N_GENES_WITH_REVERSAL - ctrnn.N_GENES))], axis=1)
     engine.run(genomes[:1])
     before = numba.get_num_threads()
     try:
@@ -159,6 +163,7 @@ def peak_rss_of_a_run(generations: int = 20) -> float:
 def measure_engine(quick: bool = False) -> dict:
     full_1 = engine_full_length(threads=1, repeats=2 if quick else 3)
     full_all = engine_full_length(threads=None, repeats=2 if quick else 3)
+    reversing_1 = engine_full_length(threads=1, repeats=2 if quick else 3, reversal_neuron=True)
     gen_random = generation_seconds(4 if quick else 10, start="random")
     gen_full = generation_seconds(3 if quick else 10, start="full")
     res = {
@@ -166,6 +171,8 @@ def measure_engine(quick: bool = False) -> dict:
         "engine_robot_steps_per_s": full_all,
         "engine_robot_steps_per_s_1_thread": full_1,
         "engine_thread_speedup": full_all / full_1,
+        "engine_robot_steps_per_s_1_thread_reversal_neuron": reversing_1,
+        "reversal_neuron_slowdown": full_1 / reversing_1,
         "generation_seconds_median": gen_full["median_s"],
         "generation_seconds_each": gen_full["each_s"],
         "generation_seconds_median_random_population": gen_random["median_s"],
