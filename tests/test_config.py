@@ -36,6 +36,8 @@ def test_toml_round_trip(tmp_path):
         ({"ga": {"population": 6.5}}, "ga.population"),
         ({"ga": {"crossover_rate": 1.5}}, "ga.crossover_rate"),
         ({"trial": {"perception": "colour"}}, "trial.perception"),
+        ({"trial": {"colour_space": "hsv"}}, "trial.colour_space"),
+        ({"trial": {"reversal_neuron": 1}}, "trial.reversal_neuron"),
         ({"environments": {"scenes": [1, 4]}}, "environments.scenes[1]"),
         ({"ga": {"elites": 60}}, "ga.elites"),
         ({"genes": {"tau": [0.05, 10.0]}}, "genes.tau"),

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from roadevo.camera.camera import Camera
+from roadevo.camera.colour_space import COLOUR_SPACES, DEFAULT_COLOUR_SPACE
 from roadevo.camera.sensor import PRESETS
 from roadevo.controller.ctrnn import LEGACY_GENE_KEYS, GeneRanges, genome_length
 from roadevo.errors import ConfigError
@@ -74,6 +75,11 @@ class TrialConfig:
     """Width of the noise channel's draws, independent per grid cell and step:
     U(0.5 − a/2, 0.5 + a/2). 1 (U(0, 1), the harshest reading of the paper's "randomly
     varied with noise") is the default; smaller values are milder readings."""
+    colour_space: str = DEFAULT_COLOUR_SPACE
+    """Beyond the paper (its future work): the components α, β, γ weight. 'rgb' (the camera's
+    R, G, B, the paper), 'ycbcr' (BT.601 luma and chroma, full range) or 'opponent'
+    (red–green, yellow–blue, intensity); each an affine map of the cell's mean R, G, B into
+    [0, 1], applied after the noise channel (roadevo.camera.colour_space)."""
     reversal_neuron: bool = False
     """Beyond the paper (its Discussion's proposal): give the network an eighth output neuron
     that, while it fires above 0.5, reverses every sensor value (v → 1 − v), so that one
@@ -168,6 +174,7 @@ RANGES: dict[str, tuple[float, float]] = {
 CHOICES: dict[str, tuple] = {
     "trial.perception": tuple(PERCEPTION_MODES),
     "trial.sensor_preset": tuple(PRESETS),
+    "trial.colour_space": tuple(COLOUR_SPACES),
     "ga.selection": SELECTION_SCHEMES,
     "optimizer.name": OPTIMIZER_NAMES,
     "environments.tile_angles": TILE_ANGLE_READINGS,

@@ -364,3 +364,16 @@ def test_a_checkpoint_of_the_other_genome_length_is_refused(tmp_path):
                                                 .replace("reversal_neuron = false\n", "", 1))
     with pytest.raises(RunDirError, match=r"checkpoint 'population' has shape \(8, 243\), expected \(8, 249\)"):
         evolve(None, tmp_path / "r", resume=True, generations=4)
+
+
+def test_a_run_in_another_colour_space_evolves_and_is_refused_by_the_rgb_perception_analysis(tmp_path):
+    from roadevo.errors import UsageError
+    from roadevo.evaluation.agents import load_agent
+    from roadevo.evaluation.perception import colour_strategy
+
+    evolve(config_from_dict({**SMALL, "trial": {**SMALL["trial"], "colour_space": "ycbcr"}}), tmp_path / "ycbcr")
+    evolve(config_from_dict(SMALL), tmp_path / "rgb")
+    assert load_config(tmp_path / "ycbcr" / "config.toml").trial.colour_space == "ycbcr"
+    assert deterministic_columns(tmp_path / "ycbcr") != deterministic_columns(tmp_path / "rgb")
+    with pytest.raises(UsageError, match=r"mixes ycbcr components \(trial.colour_space\)"):
+        colour_strategy(load_agent(tmp_path / "ycbcr", 5))

@@ -236,3 +236,24 @@ def test_genomes_must_match_the_settings_reversal_neuron(six_environments):
         TrialEngine(six_environments[:1], TrialSettings(reversal_neuron=True)).run(_genomes(1))
     with pytest.raises(ValueError, match=r"\(n, 243\) for networks without"):
         TrialEngine(six_environments[:1]).run(np.full((1, 249), 0.5))
+
+
+@pytest.mark.parametrize("space", ["ycbcr", "opponent"])
+def test_other_colour_spaces_match_the_oracle(six_environments, space):
+    """The engine mixes the colour space's components of the noisy camera channels, as the
+    oracle's NumPy transform does; and a different space changes what the network sees."""
+    settings = TrialSettings(colour_space=space)
+    genomes = _genomes(3, 8)
+    res = TrialEngine(six_environments, settings).run(genomes, trace=True)
+    plain = TrialEngine(six_environments).run(genomes, trace=True)
+    for i in range(genomes.shape[0]):
+        for e in (0, 4):
+            summary, trace = oracle_trial(genomes[i], six_environments[e], settings)
+            n = res.steps[i, e]
+            assert summary["steps"] == n
+            assert np.allclose(res.trace[i, e, :n], trace, rtol=0, atol=1e-9)
+            assert math.isclose(res.fitness[i, e], summary["fitness"], rel_tol=1e-12, abs_tol=1e-9)
+    first = engine.TRACE_SENSOR
+    assert not np.allclose(res.trace[:, :, 0, first:], plain.trace[:, :, 0, first:])
+    with pytest.raises(ValueError, match="unknown colour space"):
+        TrialEngine(six_environments[:1], TrialSettings(colour_space="hsv"))

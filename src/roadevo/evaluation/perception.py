@@ -15,6 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from roadevo.camera.colour_space import DEFAULT_COLOUR_SPACE
+from roadevo.errors import UsageError
 from roadevo.evaluation.agents import Agent, run_config
 from roadevo.evaluation.postevaluation import ENV_CHUNK, Test1Trial, postevaluation_settings, test1_suite
 from roadevo.scene.scenes import colour_scene
@@ -66,6 +68,9 @@ def settle_step(weights: np.ndarray, tolerance: float = SETTLE_TOLERANCE) -> int
 def colour_strategy(agent: Agent, trials: list[Test1Trial] | None = None, chunk: int = ENV_CHUNK) -> list[SceneStrategy]:
     """The agent's strategy in each scene of ``trials`` (default: Test I's 225)."""
     cfg = run_config(agent)
+    if cfg.trial.colour_space != DEFAULT_COLOUR_SPACE:
+        raise UsageError(f"{agent.label}: its run mixes {cfg.trial.colour_space} components (trial.colour_space), and the "
+                         f"noise channel's weight is measured for mixes of R, G and B only (roadevo.camera.colour_space)")
     settings = postevaluation_settings(cfg)
     trials = test1_suite(tile_angles=cfg.environments.tile_angles) if trials is None else trials
     traces, reversed_flags, steps, success = [], [], [], []

@@ -47,7 +47,7 @@ def trial_settings(cfg: ExperimentConfig) -> TrialSettings:
         max_steps=cfg.trial.max_steps, robot=cfg.robot, fitness=cfg.fitness, genes=cfg.genes,
         on_road_radius_m=cfg.trial.on_road_radius_m, sensor_preset=cfg.trial.sensor_preset,
         perception=cfg.trial.perception, noise_amplitude=cfg.trial.noise_amplitude,
-        reversal_neuron=cfg.trial.reversal_neuron,
+        colour_space=cfg.trial.colour_space, reversal_neuron=cfg.trial.reversal_neuron,
     )
 
 

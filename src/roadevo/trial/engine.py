@@ -23,6 +23,7 @@ import numpy as np
 from roadevo._jit import njit_parallel, njit_serial
 from roadevo._random import noise_channel_value_jit, uniform_at
 from roadevo.camera.camera import Camera
+from roadevo.camera.colour_space import COLOUR_SPACES, DEFAULT_COLOUR_SPACE, colour_space_map
 from roadevo.camera.sensor import PRESETS, FastSensor, build_sensor_maps, sense_one
 from roadevo.controller.ctrnn import (
     BIAS_HIDDEN_START, BIAS_INPUT, BIAS_OUTPUT, GAIN, LEFT_MINUS, LEFT_PLUS, N_HIDDEN, N_INPUTS, N_OUTPUTS, OUT_ALPHA,
@@ -84,6 +85,9 @@ class TrialSettings:
     (the network's initial α, β, γ, set by its genes, held for the whole trial)."""
     noise_amplitude: float = 1.0
     """The noise channel's draws are U(0.5 − a/2, 0.5 + a/2) (1: U(0, 1))."""
+    colour_space: str = DEFAULT_COLOUR_SPACE
+    """The components α, β, γ weight (:mod:`roadevo.camera.colour_space`): 'rgb' (the paper),
+    'ycbcr' or 'opponent'."""
     reversal_neuron: bool = False
     """Networks have the reversal neuron (:mod:`roadevo.controller.ctrnn`; genomes of 249 genes).
     It follows the perception mode: updated every step when 'dynamic', else held at its start."""
@@ -125,17 +129,21 @@ def scalar_values(robot: RobotParams, fitness: FitnessParams, on_road_radius_m: 
                 lam=float(fitness.stayed_on_road_factor), noise_amplitude=float(noise_amplitude))
 
 
-TrialScalars = NamedTuple("TrialScalars", [*SCALAR_FIELDS, ("perception", int), ("stop_at_penultimate", bool), ("reversal", bool)])
-TrialScalars.__doc__ = """The scalars every trial of one engine call shares, as the kernels take them (by name): the
-:data:`SCALAR_FIELDS`, then ``perception`` (a value of ``PERCEPTION_MODES``), ``stop_at_penultimate`` and
-``reversal`` (the networks have the reversal neuron)."""
+TrialScalars = NamedTuple("TrialScalars", [*SCALAR_FIELDS, ("perception", int), ("stop_at_penultimate", bool), ("reversal", bool),
+                                           ("colour_transform", bool), ("colour_matrix", np.ndarray), ("colour_offset", np.ndarray)])
+TrialScalars.__doc__ = """What every trial of one engine call shares, as the kernels take it (by name): the
+:data:`SCALAR_FIELDS`, then ``perception`` (a value of ``PERCEPTION_MODES``), ``stop_at_penultimate``,
+``reversal`` (the networks have the reversal neuron), and the colour space: ``colour_transform``
+(not RGB), its ``colour_matrix`` (3, 3) and ``colour_offset`` (3,)."""
 
 
 def trial_scalars(s: TrialSettings, max_steps: int) -> TrialScalars:
     """The :class:`TrialScalars` of trials of ``max_steps`` steps under the settings ``s``."""
+    matrix, offset = colour_space_map(s.colour_space)
     return TrialScalars(**scalar_values(s.robot, s.fitness, s.on_road_radius_m, s.noise_amplitude, max_steps),
                         perception=PERCEPTION_MODES[s.perception], stop_at_penultimate=bool(s.stop_at_penultimate),
-                        reversal=bool(s.reversal_neuron))
+                        reversal=bool(s.reversal_neuron), colour_transform=s.colour_space != DEFAULT_COLOUR_SPACE,
+                        colour_matrix=matrix, colour_offset=offset)
 
 
 class EnvironmentTables(NamedTuple):
@@ -219,6 +227,15 @@ def _reverses(p, f_hid):
 
 
 @njit_serial
+def _to_components(raw, matrix, offset):
+    """Each cell's (R, G, B) in ``raw`` (cells, 3) replaced by its colour-space components."""
+    for c in range(raw.shape[0]):
+        r, g, b = raw[c, 0], raw[c, 1], raw[c, 2]
+        for k in range(3):
+            raw[c, k] = matrix[k, 0] * r + matrix[k, 1] * g + matrix[k, 2] * b + offset[k]
+
+
+@njit_serial
 def run_trial(p, e, envs, trial, maps, tables, result, trace):
     """One robot in environment ``e`` of the :class:`EnvironmentTables` ``envs``, under the
     :class:`TrialScalars` ``trial``, seeing through the world maps and sensor tables.
@@ -258,6 +275,8 @@ def run_trial(p, e, envs, trial, maps, tables, result, trace):
             base = np.uint64(t) * np.uint64(N_INPUTS)
             for c in range(N_INPUTS):
                 raw[c, noise_channel] = noise_channel_value_jit(uniform_at(noise_seed, base + np.uint64(c)), trial.noise_amplitude)
+        if trial.colour_transform:
+            _to_components(raw, trial.colour_matrix, trial.colour_offset)
         for c in range(N_INPUTS):
             value = alpha * raw[c, 0] + beta * raw[c, 1] + gamma * raw[c, 2]
             if reversed_:
@@ -352,6 +371,8 @@ class TrialEngine:
             raise ValueError(f"unknown perception {settings.perception!r}: expected one of {', '.join(PERCEPTION_MODES)}")
         if settings.sensor_preset not in PRESETS:
             raise ValueError(f"unknown sensor preset {settings.sensor_preset!r}: expected one of {', '.join(PRESETS)}")
+        if settings.colour_space not in COLOUR_SPACES:
+            raise ValueError(f"unknown colour space {settings.colour_space!r}: expected one of {', '.join(COLOUR_SPACES)}")
         self.environments = list(environments)
         self.settings = settings
         # environments that share a scene and a road (e.g. several start headings) share one world map
