@@ -1,7 +1,7 @@
 """The batched trial engine: every trial of a generation in one parallel Numba call.
 
-Per step and robot it fuses: fast sensor → noise channel → colour mixing → CTRNN
-Euler step → motors → kinematics → on-road check → fitness terms. A trial that has
+Per step and robot it fuses: fast sensor → noise channel → colour space (when not RGB)
+→ colour mixing (→ reversal, with the reversal neuron) → CTRNN Euler step → motors → kinematics → on-road check → fitness terms. A trial that has
 ended costs nothing more. Trials are independent and their noise is a pure function
 of (environment seed, step, cell), so results are bit-identical on any number of
 threads.
@@ -23,7 +23,7 @@ import numpy as np
 from roadevo._jit import njit_parallel, njit_serial
 from roadevo._random import noise_channel_value_jit, uniform_at
 from roadevo.camera.camera import Camera
-from roadevo.camera.colour_space import COLOUR_SPACES, DEFAULT_COLOUR_SPACE, colour_space_map
+from roadevo.camera.colour_space import DEFAULT_COLOUR_SPACE, colour_space_map
 from roadevo.camera.sensor import PRESETS, FastSensor, build_sensor_maps, sense_one
 from roadevo.controller.ctrnn import (
     BIAS_HIDDEN_START, BIAS_INPUT, BIAS_OUTPUT, GAIN, LEFT_MINUS, LEFT_PLUS, N_HIDDEN, N_INPUTS, N_OUTPUTS, OUT_ALPHA,
@@ -371,8 +371,7 @@ class TrialEngine:
             raise ValueError(f"unknown perception {settings.perception!r}: expected one of {', '.join(PERCEPTION_MODES)}")
         if settings.sensor_preset not in PRESETS:
             raise ValueError(f"unknown sensor preset {settings.sensor_preset!r}: expected one of {', '.join(PRESETS)}")
-        if settings.colour_space not in COLOUR_SPACES:
-            raise ValueError(f"unknown colour space {settings.colour_space!r}: expected one of {', '.join(COLOUR_SPACES)}")
+        colour_space_map(settings.colour_space)  # an unknown space is refused here, before any map is built
         self.environments = list(environments)
         self.settings = settings
         # environments that share a scene and a road (e.g. several start headings) share one world map
