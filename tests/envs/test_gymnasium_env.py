@@ -89,6 +89,7 @@ def test_render_and_step_before_reset_say_to_reset():
     (dict(roads=0), "roads must be >= 1"), (dict(scene=1, textures=("sand", "grass")), "either scene"),
     (dict(textures=("sand",)), "textures must be"), (dict(max_steps=0), "max_steps \\(an episode length\\)"),
     (dict(scene_contrast=1.5), "scene contrast 1.5: expected H - L in \\[0, 1\\]"),
+    (dict(colour_space="hsv"), "unknown colour space 'hsv'"),
 ])
 def test_bad_arguments_are_named(kwargs, match):
     from roadevo.envs.gymnasium_env import RoadFollowingEnv
@@ -120,3 +121,32 @@ def test_reset_options_are_checked_and_textures_have_no_noise():
         env.reset(options={"speed": 1})
     with pytest.raises(ValueError, match="road pool"):
         env.reset(options={"road": 3})
+
+
+@pytest.mark.parametrize("space", ["ycbcr", "opponent"])
+def test_other_colour_spaces_observe_the_components_of_the_noisy_rgb_grid(space):
+    """The same episode in RGB and in another space: the observations are the space's components
+    of the RGB grid, step by step, as they are ('rgb') and mixed by the latest weights
+    ('dynamic'); the env checker passes and the vector environment takes the option too."""
+    from gymnasium.utils.env_checker import check_env
+
+    from roadevo.camera.colour_space import to_components
+    from roadevo.envs.gymnasium_env import RoadFollowingEnv
+    from roadevo.envs.vector_env import RoadFollowingVectorEnv
+
+    options = {"scene": 1, "road": 0, "heading_deg": 0.0, "noise_seed": 5}
+    wheels, weights = [0.6, 0.55], np.array([0.2, 0.7, 0.1])
+    for perception in ("rgb", "dynamic"):
+        raw, other = RoadFollowingEnv(), RoadFollowingEnv(perception=perception, colour_space=space)
+        raw_obs, _ = raw.reset(seed=3, options=options)
+        obs, _ = other.reset(seed=3, options=options)
+        mix = np.full(3, 1 / 3)  # after a reset
+        for _ in range(4):
+            expected = to_components(raw_obs, space)
+            np.testing.assert_allclose(obs, expected if perception == "rgb" else expected @ mix, rtol=0, atol=1e-12)
+            raw_obs, *_ = raw.step(wheels)
+            obs, *_ = other.step(wheels if perception == "rgb" else [*wheels, *weights])
+            mix = weights / weights.sum()
+    assert not np.allclose(to_components(raw_obs, space), raw_obs)  # the space changes what is seen
+    check_env(RoadFollowingEnv(max_steps=10, colour_space=space), skip_render_check=True)
+    assert RoadFollowingVectorEnv(2, colour_space=space, roads=1).reset(seed=0)[0].shape == (2, 25, 3)

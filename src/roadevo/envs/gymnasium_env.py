@@ -102,7 +102,8 @@ class RoadFollowingEnv(gym.Env):
     means, cells row by row from the top left, the scene's noise channel already replaced by
     U(0, 1) draws (see ``noise_amplitude``). ``"grey"``: ``Box(0, 1, (25,), float64)``, each cell's (R + G + B) / 3.
     ``"dynamic"``: ``Box(0, 1, (25,), float64)``, each cell's α R + β G + γ B with the weights
-    of the latest action (1/3 each after a reset).
+    of the latest action (1/3 each after a reset). With ``colour_space`` other than ``"rgb"``
+    the three channels are that space's components instead (e.g. Y, Cb, Cr), in every perception.
 
     ## Rewards
 
@@ -155,6 +156,9 @@ class RoadFollowingEnv(gym.Env):
     - ``max_steps``: episode length (default 180).
     - ``noise_amplitude``: a, the noise channel's draws being U(0.5 − a/2, 0.5 + a/2)
       (default 1: U(0, 1), the paper's; as the engine's ``trial.noise_amplitude``).
+    - ``colour_space``: ``"rgb"`` (the camera's channels, the paper's), ``"ycbcr"`` or
+      ``"opponent"``: the components the observation holds (``roadevo.camera.colour_space``;
+      as the engine's ``trial.colour_space``), each the camera's noisy R, G, B mapped into [0, 1].
     - ``render_mode``: None or ``"rgb_array"`` (the reference renderer's 250 × 200 camera image).
     - ``robot``, ``fitness``, ``camera``: :class:`~roadevo.robot.kinematics.RobotParams`,
       :class:`~roadevo.trial.fitness.FitnessParams`, :class:`~roadevo.camera.camera.Camera`.
@@ -172,7 +176,7 @@ class RoadFollowingEnv(gym.Env):
                  scene_contrast: float = EVOLUTION_ENVIRONMENTS.scene_contrast, roads=ROAD_POOL, road_seed: int = 0,
                  perception: str = "rgb", sensor_preset: str = "standard", max_steps: int | None = None,
                  robot: RobotParams = RobotParams(), fitness: FitnessParams = FitnessParams(), camera: Camera = Camera(),
-                 noise_amplitude: float = TrialSettings().noise_amplitude):
+                 noise_amplitude: float = TrialSettings().noise_amplitude, colour_space: str = TrialSettings().colour_space):
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         check_perception(perception)
@@ -186,7 +190,7 @@ class RoadFollowingEnv(gym.Env):
         self.action_space = action_space(perception)
         self.noise_amplitude = float(noise_amplitude)
         self._batch = RobotBatch(1, camera.grid * camera.grid, perception, self.max_steps, robot, fitness,
-                                 noise_amplitude=self.noise_amplitude)
+                                 noise_amplitude=self.noise_amplitude, colour_space=colour_space)
         self._worlds_cache: dict[tuple[int, int], Worlds] = {}
         self._custom: tuple[Road, Worlds] | None = None
         self._worlds: Worlds | None = None

@@ -5,7 +5,8 @@ ends are the same bits.
 A step is the engine's own pieces without the CTRNN: clip the action → wheel speeds →
 g (equation 6) → differential drive → on-road test → reward, then the observation:
 fast sensor (:func:`roadevo.camera.sensor.sense_one`) → noise channel (the engine's
-counter formula and amplitude) → clip to [0, 1] → the perception's view of it. The rewards sum to the
+counter formula and amplitude) → clip to [0, 1] → the colour space's components (when not
+RGB; the engine's transform) → the perception's view of it. The rewards sum to the
 engine's trial fitness f_e: each step g / T, and at the episode's end whatever makes the
 return equal f_e (equation 5: H · D_a / D_r, η and λ).
 
@@ -25,11 +26,12 @@ import numpy as np
 
 from roadevo._jit import njit_parallel, njit_serial
 from roadevo._random import noise_channel_value_jit, uniform_at
+from roadevo.camera.colour_space import DEFAULT_COLOUR_SPACE, colour_space_map
 from roadevo.camera.sensor import SensorTables, sense_one
 from roadevo.envs.worlds import WorldTables
 from roadevo.robot.kinematics import RobotParams, differential_drive_jit
 from roadevo.scene.world_map import WorldMaps
-from roadevo.trial.engine import SCALAR_FIELDS, TrialSettings, _tile_at, scalar_values
+from roadevo.trial.engine import SCALAR_FIELDS, TrialSettings, _tile_at, _to_components, scalar_values
 from roadevo.trial.fitness import FitnessParams, trial_fitness_jit, wheel_term_jit
 
 RGB, GREY, DYNAMIC = 0, 1, 2
@@ -53,9 +55,11 @@ X, Y, HEADING, STEPS, WHEEL_SUM, TILE, RETURNED, ALPHA, BETA, GAMMA = range(10)
 STATE_COLUMNS = ("x", "y", "heading", "steps", "wheel_sum", "tile", "returned", "alpha", "beta", "gamma")
 
 
-StepScalars = NamedTuple("StepScalars", [("mode", int), *SCALAR_FIELDS])
-StepScalars.__doc__ = """The scalars every robot of one step call shares, as the kernels take them (by name): ``mode``
-(a value of ``PERCEPTIONS``), then the engine's :data:`roadevo.trial.engine.SCALAR_FIELDS`."""
+StepScalars = NamedTuple("StepScalars", [("mode", int), *SCALAR_FIELDS, ("colour_transform", bool),
+                                         ("colour_matrix", np.ndarray), ("colour_offset", np.ndarray)])
+StepScalars.__doc__ = """What every robot of one step call shares, as the kernels take it (by name): ``mode``
+(a value of ``PERCEPTIONS``), the engine's :data:`roadevo.trial.engine.SCALAR_FIELDS`, and the
+colour space as the engine takes it: ``colour_transform`` (not RGB), ``colour_matrix``, ``colour_offset``."""
 
 
 class RobotArrays(NamedTuple):
@@ -128,9 +132,12 @@ def step_robot(action, what, s, w, noise_seed, step, worlds, maps, tables, raw, 
         for c in range(n_cells):
             raw[c, noise_channel] = noise_channel_value_jit(uniform_at(noise_seed, base + np.uint64(c)), step.noise_amplitude)
     for c in range(n_cells):
-        r = min(max(raw[c, 0], 0.0), 1.0)
-        g = min(max(raw[c, 1], 0.0), 1.0)
-        b = min(max(raw[c, 2], 0.0), 1.0)
+        for k in range(3):
+            raw[c, k] = min(max(raw[c, k], 0.0), 1.0)
+    if step.colour_transform:
+        _to_components(raw, step.colour_matrix, step.colour_offset)
+    for c in range(n_cells):
+        r, g, b = raw[c, 0], raw[c, 1], raw[c, 2]
         if mode == RGB:
             obs[3 * c] = r
             obs[3 * c + 1] = g
@@ -186,7 +193,7 @@ class RobotBatch:
 
     def __init__(self, n: int, n_cells: int, perception: str = "rgb", max_steps: int = _TRIAL.max_steps, robot: RobotParams = RobotParams(),
                  fitness: FitnessParams = FitnessParams(), on_road_radius_m: float = _TRIAL.on_road_radius_m,
-                 noise_amplitude: float = _TRIAL.noise_amplitude):
+                 noise_amplitude: float = _TRIAL.noise_amplitude, colour_space: str = DEFAULT_COLOUR_SPACE):
         if perception not in PERCEPTIONS:
             raise ValueError(f"unknown perception {perception!r}: expected one of {', '.join(PERCEPTIONS)}")
         if not (isinstance(max_steps, (int, np.integer)) and max_steps >= 1):
@@ -203,8 +210,11 @@ class RobotBatch:
         self.noise_seed = np.zeros(self.n, np.uint64)
         self.obs = np.zeros((self.n, n_cells * 3 if perception == "rgb" else n_cells))
         self._no_action = np.zeros((self.n, self.action_size))
+        matrix, offset = colour_space_map(colour_space)  # an unknown space is refused here
+        self.colour_space = colour_space
         step = StepScalars(mode=PERCEPTIONS[perception],
-                           **scalar_values(robot, fitness, self.on_road_radius_m, self.noise_amplitude, self.max_steps))
+                           **scalar_values(robot, fitness, self.on_road_radius_m, self.noise_amplitude, self.max_steps),
+                           colour_transform=colour_space != DEFAULT_COLOUR_SPACE, colour_matrix=matrix, colour_offset=offset)
         self._step = tuple(step)
 
     def place(self, i, world: int, start_x: float, start_y: float, heading: float, noise_seed: int) -> None:

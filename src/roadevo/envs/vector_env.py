@@ -56,7 +56,8 @@ class RoadFollowingVectorEnv(VectorEnv):
                  scene_contrast: float = EVOLUTION_ENVIRONMENTS.scene_contrast, roads=ROAD_POOL, road_seed: int = 0,
                  perception: str = "rgb", sensor_preset: str = "standard", max_steps: int | None = None,
                  max_episode_steps: int | None = None, robot: RobotParams = RobotParams(), fitness: FitnessParams = FitnessParams(),
-                 camera: Camera = Camera(), noise_amplitude: float = TrialSettings().noise_amplitude):
+                 camera: Camera = Camera(), noise_amplitude: float = TrialSettings().noise_amplitude,
+                 colour_space: str = TrialSettings().colour_space):
         if not (isinstance(num_envs, (int, np.integer)) and num_envs >= 1):
             raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
         if render_mode not in (None, "rgb_array"):
@@ -76,7 +77,7 @@ class RoadFollowingVectorEnv(VectorEnv):
         self._worlds = prepare_worlds([(s, r) for s in self.scenes for r in self.roads], camera, sensor_preset)
         self.noise_amplitude = float(noise_amplitude)
         self._batch = RobotBatch(self.num_envs, camera.grid * camera.grid, perception, self.max_steps, robot, fitness,
-                                 noise_amplitude=self.noise_amplitude)
+                                 noise_amplitude=self.noise_amplitude, colour_space=colour_space)
         self._rngs: list[np.random.Generator | None] = [None] * self.num_envs
         self._episode_scene = np.zeros(self.num_envs, np.int64)
         self._episode_road = np.zeros(self.num_envs, np.int64)
