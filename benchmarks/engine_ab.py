@@ -22,35 +22,27 @@ ONE_SIDE = r"""
 import json, sys, time
 import numba
 numba.set_num_threads(1)
-import numpy as np
-from roadevo.controller import ctrnn
-from roadevo.scene.road import straight_road
-from roadevo.scene.scenes import colour_scene
-from roadevo.trial.engine import Environment, TrialEngine, TrialSettings
+sys.path.insert(0, sys.argv[2])  # this tree's benchmarks/: its genomes and roads, whichever roadevo runs them
+from engine_speed import cruising_genomes, full_length_environments
+from roadevo.trial.engine import TrialEngine, TrialSettings
 
-road = straight_road(40)  # long enough that a cruising robot never reaches its end in 180 steps
-envs = [Environment(colour_scene(s, 0, 0.6), road, 0.0, 1000 + s + 3 * k) for k in range(2) for s in (1, 2, 3)]
-g = np.full((60, ctrnn.N_GENES), 0.5)
-g[:, ctrnn.BIAS_HIDDEN] = 1.0
-w_out = np.full((6, 7), 0.5)
-w_out[:, [1, 3]] = 1.0
-w_out[:, [0, 2]] = 0.0
-g[:, ctrnn.W_OUT] = w_out.ravel()
-g[:, ctrnn.W_IN] += np.random.default_rng(0).normal(0, 1e-4, (60, 150))
-engine = TrialEngine(envs, TrialSettings())
+g = cruising_genomes(60)
+engine = TrialEngine(full_length_environments(), TrialSettings())
 engine.run(g)
 best = float("inf")
 for _ in range(int(sys.argv[1])):
     t = time.perf_counter()
     res = engine.run(g)
     best = min(best, time.perf_counter() - t)
+assert (res.steps == 180).all(), "a full-length trial ended early"
 print(json.dumps({"seconds": best, "steps": int(res.steps.sum()), "fitness_sum": float(res.fitness.sum())}))
 """
 
 
 def run_side(src: str, repeats: int) -> dict:
     env = {**os.environ, "PYTHONPATH": os.path.abspath(src), "NUMBA_NUM_THREADS": "1"}
-    out = subprocess.run([sys.executable, "-c", ONE_SIDE, str(repeats)], env=env, capture_output=True, text=True, check=True)
+    here = os.path.dirname(os.path.abspath(__file__))
+    out = subprocess.run([sys.executable, "-c", ONE_SIDE, str(repeats), here], env=env, capture_output=True, text=True, check=True)
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 

@@ -25,10 +25,9 @@ from math import comb
 from pathlib import Path
 
 from roadevo.analysis.postevaluation_files import FIGURE6_CSV
+from roadevo.evaluation.outcomes import SOLVED_PCT  # an ordering is followed at the solving rule's line
 from roadevo.scene.texture import PALETTES
 
-FOLLOWED = 50.0
-"""An ordering is followed when its success is at least this, in % (the solving rule's line)."""
 
 
 def grey_level(texture: str) -> float:
@@ -45,8 +44,8 @@ def one_way_pairs(figure6_csv: Path) -> dict[str, list[tuple[str, bool]]]:
         raise SystemExit(f"{figure6_csv}: no rows")
     out: dict[str, list[tuple[str, bool]]] = {}
     for r in rows:
-        a_on_b = float(r["a_on_b_success_pct"]) >= FOLLOWED
-        b_on_a = float(r["b_on_a_success_pct"]) >= FOLLOWED
+        a_on_b = float(r["a_on_b_success_pct"]) >= SOLVED_PCT
+        b_on_a = float(r["b_on_a_success_pct"]) >= SOLVED_PCT
         flags = out.setdefault(r["agent"], [])
         if a_on_b != b_on_a:
             road, ground = (r["texture_a"], r["texture_b"]) if a_on_b else (r["texture_b"], r["texture_a"])

@@ -226,7 +226,7 @@ class FrameDrawer(FrameLayout):
             f"fitness so far {rec.fitness_so_far[t]:8.2f}",
             f"wheels L {sl:+6.1f}  R {sr:+6.1f} mm/s",
             f"α {abg[0]:.3f}  β {abg[1]:.3f}  γ {abg[2]:.3f}"
-            + ("   REVERSED" if rec.settings.reversal_neuron and row[COL["reversed"]] == 1.0 else ""),
+            + ("   REVERSED" if row[COL["reversed"]] == 1.0 else ""),  # always 0 without the reversal neuron
             status,
         ]
 

@@ -63,6 +63,8 @@ N_GENES_WITH_REVERSAL = W_REVERSAL.stop
 """249: the paper's 243 genes and the reversal neuron's 6 weights."""
 GENOME_LENGTHS = (N_GENES, N_GENES_WITH_REVERSAL)
 """The genome lengths a network can have: without and with the reversal neuron."""
+GENOME_LENGTHS_TEXT = f"{N_GENES} genes ({N_GENES_WITH_REVERSAL} with the reversal neuron)"
+"""How messages name the genome lengths (the one owner of that wording)."""
 REVERSAL_THRESHOLD = 0.5
 """The reversal neuron reverses the sensor values while its firing rate is above this."""
 W_IN_START, W_HH_START, W_OUT_START, TAU_START, BIAS_HIDDEN_START, W_REVERSAL_START = (
@@ -138,7 +140,7 @@ def decode(genome: np.ndarray, ranges: GeneRanges = GeneRanges()) -> Network:
     """Map one genotype (243,), or (249,) with the reversal neuron, to network parameters."""
     g = np.asarray(genome, dtype=np.float64)
     if g.ndim != 1 or g.size not in GENOME_LENGTHS:
-        raise ValueError(f"a genome has {N_GENES} genes ({N_GENES_WITH_REVERSAL} with the reversal neuron), got shape {g.shape}")
+        raise ValueError(f"a genome has {GENOME_LENGTHS_TEXT}, got shape {g.shape}")
     p = decode_batch(g[None, :], ranges)[0]
     return Network(
         w_in=p[W_IN].reshape(N_INPUTS, N_HIDDEN),
@@ -159,7 +161,7 @@ def decode_batch(genomes: np.ndarray, ranges: GeneRanges = GeneRanges()) -> np.n
     units, then the reversal neuron's weights) — the form the Numba engine reads."""
     g = np.asarray(genomes, dtype=np.float64)
     if g.ndim != 2 or g.shape[1] not in GENOME_LENGTHS:
-        raise ValueError(f"genomes must be (n, {N_GENES}), or (n, {N_GENES_WITH_REVERSAL}) with the reversal neuron, got {g.shape}")
+        raise ValueError(f"genomes must be (n, genes) with {GENOME_LENGTHS_TEXT}, got {g.shape}")
     out = np.empty_like(g)
     parts = [
         (W_IN, ranges.weight_input), (W_HH, ranges.weight_hidden), (W_OUT, ranges.weight_output),

@@ -211,7 +211,6 @@ class RobotBatch:
         self.obs = np.zeros((self.n, n_cells * 3 if perception == "rgb" else n_cells))
         self._no_action = np.zeros((self.n, self.action_size))
         matrix, offset = colour_space_map(colour_space)  # an unknown space is refused here
-        self.colour_space = colour_space
         step = StepScalars(mode=PERCEPTIONS[perception],
                            **scalar_values(robot, fitness, self.on_road_radius_m, self.noise_amplitude, self.max_steps),
                            colour_transform=colour_space != DEFAULT_COLOUR_SPACE, colour_matrix=matrix, colour_offset=offset)

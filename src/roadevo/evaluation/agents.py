@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from roadevo.config import ExperimentConfig, load_config
-from roadevo.controller.ctrnn import GENOME_LENGTHS, N_GENES, N_GENES_WITH_REVERSAL
+from roadevo.controller.ctrnn import GENOME_LENGTHS, GENOME_LENGTHS_TEXT, N_GENES, N_GENES_WITH_REVERSAL
 from roadevo.errors import GenomeError, RunDirError
 from roadevo.evolution.rundir import (BEST_GENOMES_FILE, CONFIG_FILE, RUN_DIR_PREFIX, best_genome_of, load_best_genomes,
                                       read_generations)
@@ -27,8 +27,7 @@ class Agent:
 def validate_genome(values, source: str) -> np.ndarray:
     g = np.asarray(values, dtype=np.float64).reshape(-1) if np.size(values) in GENOME_LENGTHS else None
     if g is None:
-        raise GenomeError(f"{source}: a genome holds {N_GENES} numbers ({GENOME_LENGTHS[1]} with the reversal neuron), "
-                          f"got {np.size(values)}")
+        raise GenomeError(f"{source}: a genome holds {GENOME_LENGTHS_TEXT}, got {np.size(values)} numbers")
     if not np.all(np.isfinite(g)):
         raise GenomeError(f"{source}: genome has non-finite values (gene {int(np.flatnonzero(~np.isfinite(g))[0])})")
     if g.min() < 0 or g.max() > 1:

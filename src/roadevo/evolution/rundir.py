@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from roadevo.config import ExperimentConfig
-from roadevo.controller.ctrnn import GENOME_LENGTHS, N_GENES
+from roadevo.controller.ctrnn import GENOME_LENGTHS, GENOME_LENGTHS_TEXT
 from roadevo.errors import RunDirError
 from roadevo.optim import get_optimizer
 
@@ -114,10 +114,6 @@ def _checkpoint_checksum(arrays: dict[str, np.ndarray]) -> str:
         h.update(f"{name}:{a.dtype.str}:{a.shape};".encode())
         h.update(a.tobytes())
     return h.hexdigest()
-
-
-def _genome_width_text(n_genes: int) -> str:
-    return f"{n_genes}" if n_genes == N_GENES else f"{n_genes} (with the reversal neuron)"
 
 
 def save_checkpoint(out: Path, cfg: ExperimentConfig, state: RunState) -> None:
@@ -279,7 +275,7 @@ def archived_state(out: Path, cfg: ExperimentConfig) -> RunState | None:
         raise RunDirError(f"{out / GENERATIONS_FILE}: damaged: its generations are not 0..{cfg.generations - 1} in order")
     if best.shape[1] != cfg.n_genes:
         raise RunDirError(f"{out}: its best genomes have {best.shape[1]} genes, but its config.toml's networks have "
-                          f"{_genome_width_text(cfg.n_genes)} (trial.reversal_neuron)")
+                          f"{cfg.n_genes} (trial.reversal_neuron = {str(cfg.trial.reversal_neuron).lower()})")
     return RunState(next_generation=cfg.generations, population=np.empty((0, best.shape[1])), records=records, best_genomes=list(best))
 
 
@@ -310,8 +306,7 @@ def load_best_genomes(run_dir: str | Path) -> np.ndarray:
     path = require_run_dir(run_dir, BEST_GENOMES_FILE) / BEST_GENOMES_FILE
     g = np.load(path)
     if g.ndim != 2 or g.shape[1] not in GENOME_LENGTHS:
-        raise RunDirError(f"{path}: expected an array (generations, {N_GENES}) (or {GENOME_LENGTHS[1]} genes with the "
-                          f"reversal neuron), got {g.shape}")
+        raise RunDirError(f"{path}: expected an array (generations, genes) with {GENOME_LENGTHS_TEXT}, got {g.shape}")
     return g
 
 
@@ -328,8 +323,8 @@ def _load_kept_best_genomes(path: Path) -> np.ndarray:
         raise RunDirError(f"{path}: damaged, not a readable .npz ({type(e).__name__}: {e})") from None
     if (n.shape != () or generations.ndim != 1 or genomes.ndim != 2 or genomes.shape[0] != generations.size
             or genomes.shape[1] not in GENOME_LENGTHS):
-        raise RunDirError(f"{path}: expected generations (k,), genomes (k, {N_GENES}) (or {GENOME_LENGTHS[1]} genes with "
-                          f"the reversal neuron) and one n_generations, got {generations.shape}, {genomes.shape} and {n.shape}")
+        raise RunDirError(f"{path}: expected generations (k,), genomes (k, genes) with {GENOME_LENGTHS_TEXT} and one "
+                          f"n_generations, got {generations.shape}, {genomes.shape} and {n.shape}")
     n = int(n)
     if generations.size and (np.any(np.diff(generations) <= 0) or generations[0] < 0 or generations[-1] >= n):
         raise RunDirError(f"{path}: 'generations' must rise strictly within 0..{n - 1}")
