@@ -16,6 +16,10 @@ from roadevo.controller import ctrnn
 
 EXPERIMENTS = Path(__file__).resolve().parents[1] / "experiments"
 
+# the header of a Test II figure6.csv (roadevo.analysis.tables), for hand-made ones
+FIGURE6_HEADER = ("agent,texture_a,texture_b,label,a_on_b_trials,a_on_b_success_pct,b_on_a_trials,b_on_a_success_pct,"
+                  "dark_portion,light_portion,mean_success\n")
+
 
 def load_experiment(name: str):
     """The script ``experiments/NAME.py`` as a module, registered under its name (a dataclass

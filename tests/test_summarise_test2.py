@@ -2,9 +2,7 @@
 
 import pytest
 
-from helpers import load_experiment
-
-HEADER = "agent,texture_a,texture_b,label,a_on_b_trials,a_on_b_success_pct,b_on_a_trials,b_on_a_success_pct,dark_portion,light_portion,mean_success\n"
+from helpers import FIGURE6_HEADER as HEADER, load_experiment
 
 
 def _test2_dir(tmp_path, rows: str):

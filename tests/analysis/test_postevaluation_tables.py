@@ -2,6 +2,7 @@ import math
 
 import pytest
 
+from helpers import FIGURE6_HEADER
 from roadevo.analysis import tables
 
 HEADER = "agent,run,generation,trial,scene,road_kind,bound_or_angle,first,heading,success,tiles_reached,tiles_traversed_pct,steps\n"
@@ -112,6 +113,7 @@ def test_figure6_data_stacks_the_two_orderings():
     st = data[1]  # sand before asphalt3 in the paper's order, though only asphalt3-on-sand was run
     assert (st["texture_a"], st["texture_b"], st["a_on_b_trials"], st["b_on_a_trials"]) == ("sand", "asphalt3", 0, 2)
     assert math.isnan(st["a_on_b_success_pct"]) and st["light_portion"] == 1.0
+    assert ",".join(gs) + "\n" == FIGURE6_HEADER  # the scripts' tests hand-make files with this header
 
 
 def test_bad_trials_files_name_the_file_and_column(tmp_path):
