@@ -3,6 +3,10 @@ the mean weight of the noise channel and of each informative channel over its Te
 how fast the mix settles, a figure of alpha, beta, gamma over time, and how many runs produce an
 agent that gives the noise channel <= 0.2 in every scene (which no fixed mix can).
 
+A channel's weight is its share of the mix (roadevo.evaluation.perception): in the paper's RGB,
+alpha, beta and gamma themselves; a run in another colour space (trial.colour_space) has its
+alpha, beta, gamma weight that space's components, and the table names them.
+
     python experiments/colour_perception.py RUN_DIR... --test1 TEST1_DIR --out DIR
 
 The agent of a run is its best Test I agent (Table 2 order: most successes, then mean distance) in
@@ -20,6 +24,7 @@ from pathlib import Path
 
 from roadevo.analysis import tables
 from roadevo.analysis.figures import colour_over_time_figure
+from roadevo.camera.colour_space import COMPONENT_NAMES, DEFAULT_COLOUR_SPACE
 from roadevo.evaluation.agents import load_agent, run_config, run_label
 from roadevo.evaluation.outcomes import wilson_interval
 from roadevo.evaluation.perception import NOISE_WEIGHT_LIMIT, colour_strategy, perceives_dynamically
@@ -50,6 +55,7 @@ def main(argv=None) -> None:
         if labels.count(label) > 1:  # runs of one seed in several variants: name the variant too
             agent = dataclasses.replace(agent, label=f"{run.parent.name}/{agent.label}")
         strategies = colour_strategy(agent)
+        space = run_config(agent).trial.colour_space
         dynamic += perceives_dynamically(strategies)
         colour_over_time_figure(agent.label, strategies, args.out / f"colour-over-time-{agent.label.replace('/', '-')}.png",
                                 run_config(agent).robot.step_s)
@@ -58,10 +64,11 @@ def main(argv=None) -> None:
             rows.append(dict(agent=agent.label, scene=s.scene, noise_channel="RGB"[s.noise_channel],
                              alpha=round(s.mean_weights[0], 3), beta=round(s.mean_weights[1], 3), gamma=round(s.mean_weights[2], 3),
                              noise_weight=round(s.noise_weight, 3),
-                             informative_weights=" / ".join(f"{'RGB'[c]} {s.mean_weights[c]:.2f}" for c in informative),
+                             informative_weights=" / ".join(f"{'RGB'[c]} {s.channel_weights[c]:.2f}" for c in informative),
                              settle_steps_median=s.settle_step_median, success_pct=round(s.success_pct, 1),
                              dynamic=int(perceives_dynamically(strategies)),
-                             reversed_pct="" if s.reversed_share is None else round(100 * s.reversed_share, 1)))
+                             reversed_pct="" if s.reversed_share is None else round(100 * s.reversed_share, 1),
+                             colour_space=space))
         print(f"{agent.label}: noise weights " + ", ".join(f"scene {s.scene} {s.noise_weight:.2f}" for s in strategies)
               + f"; success " + ", ".join(f"{s.success_pct:.0f} %" for s in strategies))
     with open(args.out / "perception.csv", "w", newline="") as f:
@@ -71,10 +78,12 @@ def main(argv=None) -> None:
     n = len(args.runs)
     lo, hi = wilson_interval(dynamic, n)
     reversal = any(r["reversed_pct"] != "" for r in rows)  # a column only for networks with the reversal neuron
-    lines = ["| agent | scene | noise channel | α | β | γ | noise weight | settles after (steps, median) | Test I success % |"
-             + (" reversed, % of steps |" if reversal else ""),
-             "|---|---:|---|---:|---:|---:|---:|---:|---:|" + ("---:|" if reversal else "")]
-    lines += [f"| {r['agent']} | {r['scene']} | {r['noise_channel']} | {r['alpha']:.2f} | {r['beta']:.2f} | {r['gamma']:.2f} | "
+    spaces = any(r["colour_space"] != DEFAULT_COLOUR_SPACE for r in rows)  # and one for runs mixing another space's components
+    lines = ["| agent | scene |" + (" α, β, γ weight |" if spaces else "") + " noise channel | α | β | γ | noise weight | "
+             "settles after (steps, median) | Test I success % |" + (" reversed, % of steps |" if reversal else ""),
+             "|---|---:|" + ("---|" if spaces else "") + "---|---:|---:|---:|---:|---:|---:|" + ("---:|" if reversal else "")]
+    lines += [f"| {r['agent']} | {r['scene']} |" + (f" {' '.join(COMPONENT_NAMES[r['colour_space']])} |" if spaces else "")
+              + f" {r['noise_channel']} | {r['alpha']:.2f} | {r['beta']:.2f} | {r['gamma']:.2f} | "
               f"{r['noise_weight']:.2f} | {r['settle_steps_median']:g} | "
               f"{r['success_pct']:.1f} |" + (f" {r['reversed_pct'] if r['reversed_pct'] != '' else '—'} |" if reversal else "")
               for r in rows]

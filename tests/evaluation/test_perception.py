@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from roadevo.evaluation.agents import Agent
-from roadevo.evaluation.perception import colour_strategy, perceives_dynamically, settle_step
+from roadevo.evaluation.perception import camera_channel_shares, colour_strategy, perceives_dynamically, settle_step
 from roadevo.evaluation import postevaluation
 from tests.helpers import straight_driver_genome
 
@@ -44,3 +44,41 @@ def test_the_share_of_reversed_steps_of_a_network_with_the_reversal_neuron():
     assert [s.reversed_share for s in colour_strategy(Agent(genome, "plain"), trials)] == [None, None, None]
     # never reversing, it is the plain network: the same mixes
     assert [s.mean_weights for s in never] == [s.mean_weights for s in colour_strategy(Agent(genome, "plain"), trials)]
+
+
+def test_camera_channel_shares_by_hand():
+    """In RGB the shares are the weights; all on Y (BT.601 luma) gives luma's own coefficients;
+    all on the red-green axis gives R and G half each (the signs of 0.5 R - 0.5 G do not matter);
+    rows stay rows and NaN (a trial's end) stays NaN."""
+    w = np.array([[0.2, 0.3, 0.5], [1.0, 0.0, 0.0], [np.nan] * 3])
+    np.testing.assert_allclose(camera_channel_shares(w, "rgb")[:2], w[:2], rtol=0, atol=1e-15)
+    np.testing.assert_allclose(camera_channel_shares(w[1], "ycbcr"), [0.299, 0.587, 0.114], atol=1e-12)
+    np.testing.assert_allclose(camera_channel_shares(w[1], "opponent"), [0.5, 0.5, 0.0], atol=1e-12)
+    # half Cb, half Cr: e = 0.5 (-0.168736 + 0.5, -0.331264 - 0.418688, 0.5 - 0.081312)
+    e = np.abs(0.5 * np.array([-0.168736 + 0.5, -0.331264 - 0.418688, 0.5 - 0.081312]))
+    np.testing.assert_allclose(camera_channel_shares([0.0, 0.5, 0.5], "ycbcr"), e / e.sum(), atol=1e-12)
+    assert np.isnan(camera_channel_shares(w, "opponent")[2]).all()
+    np.testing.assert_allclose(camera_channel_shares(np.random.default_rng(0).dirichlet([1, 1, 1], 50), "ycbcr").sum(axis=1), 1.0)
+
+
+@pytest.mark.parametrize("space", ["ycbcr", "opponent"])
+def test_a_fixed_mix_in_another_colour_space_is_not_dynamic(tmp_path, space):
+    """The straight driver's fixed mix, in a run whose α, β, γ weight another space's components:
+    the channels' shares do not change between scenes, so the noise shares of the three scenes
+    sum to 1 and the agent cannot count as dynamic; α, β, γ are the RGB run's."""
+    from roadevo.config import ExperimentConfig, config_to_toml
+    import dataclasses
+
+    cfg = ExperimentConfig()
+    cfg = dataclasses.replace(cfg, trial=dataclasses.replace(cfg.trial, colour_space=space))
+    (tmp_path / "config.toml").write_text(config_to_toml(cfg))
+    genome = straight_driver_genome()
+    trials = [t for t in postevaluation.test1_suite() if t.heading_deg == 0.0 and t.road_kind == "straight"]
+    other = colour_strategy(Agent(genome, space, run_dir=tmp_path), trials)
+    rgb = colour_strategy(Agent(genome, "rgb"), trials)
+    shares = np.array([s.channel_weights for s in other])
+    assert np.allclose(shares, shares[0]) and np.isclose(shares[0].sum(), 1.0)
+    assert not np.allclose(shares[0], [s.mean_weights for s in rgb][0])  # the components' weights are not the channels'
+    assert np.isclose(sum(s.noise_weight for s in other), 1.0) and not perceives_dynamically(other)
+    assert [s.mean_weights for s in other] == [s.mean_weights for s in rgb]
+    np.testing.assert_allclose([s.channel_weights for s in rgb], [s.mean_weights for s in rgb], rtol=0, atol=1e-12)

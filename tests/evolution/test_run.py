@@ -366,8 +366,8 @@ def test_a_checkpoint_of_the_other_genome_length_is_refused(tmp_path):
         evolve(None, tmp_path / "r", resume=True, generations=4)
 
 
-def test_a_run_in_another_colour_space_evolves_and_is_refused_by_the_rgb_perception_analysis(tmp_path):
-    from roadevo.errors import UsageError
+def test_a_run_in_another_colour_space_evolves_and_its_perception_is_measured_in_camera_channels(tmp_path):
+    from roadevo.evaluation import postevaluation as pe
     from roadevo.evaluation.agents import load_agent
     from roadevo.evaluation.perception import colour_strategy
 
@@ -375,5 +375,7 @@ def test_a_run_in_another_colour_space_evolves_and_is_refused_by_the_rgb_percept
     evolve(config_from_dict(SMALL), tmp_path / "rgb")
     assert load_config(tmp_path / "ycbcr" / "config.toml").trial.colour_space == "ycbcr"
     assert deterministic_columns(tmp_path / "ycbcr") != deterministic_columns(tmp_path / "rgb")
-    with pytest.raises(UsageError, match=r"mixes ycbcr components \(trial.colour_space\)"):
-        colour_strategy(load_agent(tmp_path / "ycbcr", 5))
+    trials = pe.test1_suite()[:2]
+    strategies = colour_strategy(load_agent(tmp_path / "ycbcr", 5), trials)
+    assert all(np.isclose(sum(s.channel_weights), 1.0) and s.noise_weight == s.channel_weights[s.noise_channel]
+               for s in strategies)

@@ -101,7 +101,8 @@ CHANNEL_NAMES = ("α (red)", "β (green)", "γ (blue)")
 
 
 def colour_over_time_figure(label: str, strategies: list, path: str | Path, step_s: float = 0.2) -> None:
-    """α, β, γ over time in each colour scene, averaged over that scene's trials still running
+    """Each camera channel's weight over time in each colour scene (α, β, γ in RGB; their share
+    of the mix in another colour space), averaged over that scene's trials still running
     (``roadevo.evaluation.perception.SceneStrategy``), with each scene's noise channel marked."""
     fig = Figure(figsize=(4.0 * len(strategies), 3.4), layout="constrained")
     axes = np.atleast_1d(fig.subplots(1, len(strategies), sharey=True))

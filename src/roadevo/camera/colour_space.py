@@ -15,8 +15,8 @@ channel has replaced its camera channel (the noise is the camera's, the space is
 
 Every channel of a colour scene is noise in one scene; in another space the noise reaches
 every component, and a mix keeps it out only where the components' weights on that camera
-channel cancel, so what the perception analysis measures (the noise channel's weight in an
-RGB mix) does not apply there.
+channel cancel. The perception analysis therefore measures a camera channel's share of the
+effective mix Mᵀ·(α, β, γ) (``roadevo.evaluation.perception.camera_channel_shares``).
 """
 
 from __future__ import annotations
