@@ -62,8 +62,11 @@ def main(argv=None) -> int:
     for column, title in MEASURES.items():
         x, y = a[column], b[column]
         _, p = rank_sum_test(x, y)
-        total = (lambda v: f", {sum(v):g}") if column != "success_pct" else (lambda v: "")
-        print(f"| {title} | {statistics.median(x):g}{total(x)} | {statistics.median(y):g}{total(y)} | {format_p_value(p)} |")
+        if column == "success_pct":  # a percentage: its median only, to a tenth
+            cells = [f"{statistics.median(v):.1f}" for v in (x, y)]
+        else:  # counts of pairs: the median agent's and all agents' together
+            cells = [f"{statistics.median(v):g}, {sum(v):g}" for v in (x, y)]
+        print(f"| {title} | {cells[0]} | {cells[1]} | {format_p_value(p)} |")
     return 0
 
 

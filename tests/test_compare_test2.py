@@ -22,7 +22,7 @@ def test_medians_totals_and_the_exact_rank_sum_test(tmp_path, capsys):
     assert "| pairs followed both ways | 5, 15 | 2, 6 | 0.100 |" in out
     # one way only: x 0, 1, 2 all below y's 3s -> also the extreme split, ties only within y
     assert "| pairs followed one way only | 1, 3 | 3, 9 |" in out
-    assert "| Test II success % | 50 | 20 | 0.100 |" in out
+    assert "| Test II success % | 50.0 | 20.0 | 0.100 |" in out
 
 
 def test_an_old_test2_csv_without_the_ways_columns_is_refused(tmp_path):
