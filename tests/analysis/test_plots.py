@@ -75,3 +75,26 @@ def test_trajectory_sheet_is_written(runs, tmp_path, monkeypatch):
 def test_full_trajectory_sheet_through_the_command(runs, tmp_path):
     assert main(["plot", str(runs[1]), "--out", str(tmp_path), "--what", "trajectories", "--quiet"]) == 0
     assert_picture(tmp_path / "test1-trajectories.png", (1500, 1000))
+
+
+def test_colour_weights_name_the_components_of_the_runs_colour_space(runs, tmp_path, monkeypatch):
+    """In RGB the weights are the channels' (legend 'α (red)', the noise channel's bar marked N);
+    in a run mixing BT.601 components they are Y, Cb, Cr, and no bar is a camera channel to mark."""
+    figures = []
+    monkeypatch.setattr(plots, "_save", lambda fig, path, dpi=120: figures.append(fig) or path)
+    ycbcr = tmp_path / "ycbcr"
+    evolve(config_from_dict({"seed": 5, "generations": 2, "ga": {"population": 6, "elites": 1, "parents": 3},
+                             "trial": {"max_steps": 30, "colour_space": "ycbcr"}}), ycbcr)
+    for run in (runs[0], ycbcr):
+        plots.colour_weights_figure(load_agent(run), tmp_path / "c.png", steps=20)
+    (rgb_fig, ycbcr_fig) = figures
+
+    def labels(fig):
+        return [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+
+    def marks(fig):
+        return [t.get_text() for t in fig.axes[-1].texts]
+
+    assert labels(rgb_fig) == ["α (red)", "β (green)", "γ (blue)"] and marks(rgb_fig) == ["N", "N", "N"]
+    assert labels(ycbcr_fig) == ["α (Y)", "β (Cb)", "γ (Cr)"] and marks(ycbcr_fig) == []
+    assert "ycbcr components Y, Cb, Cr" in ycbcr_fig.axes[-1].get_title()

@@ -173,3 +173,16 @@ def test_a_reversing_network_is_shown_seeing_the_reversed_values(files):
     assert "REVERSED" in drawer._numbers(3, left=False)[6]
     plain = record_trial(straight_driver_genome(), scene, load(d / "straight.json"), 0.0, 20, 77, TrialSettings())
     assert "REVERSED" not in video.FrameDrawer(plain, DPI)._numbers(3, left=False)[6]
+
+
+def test_the_weights_panel_names_the_components_of_the_runs_colour_space(files):
+    """α, β, γ weigh R, G, B in the paper's space and the opponent axes RG, YB, I in that one."""
+    d, _ = files
+    road = load(d / "straight.json")
+
+    def legend(settings):
+        rec = record_trial(straight_driver_genome(), make_scene(1), road, 0.0, 10, 77, settings)
+        return [t.get_text() for t in video.FrameDrawer(rec, DPI).ax_abg.get_legend().get_texts()]
+
+    assert legend(TrialSettings()) == ["α (R)", "β (G)", "γ (B)"]
+    assert legend(TrialSettings(colour_space="opponent")) == ["α (RG)", "β (YB)", "γ (I)"]

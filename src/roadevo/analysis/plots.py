@@ -24,6 +24,7 @@ import numpy as np
 
 from roadevo.analysis.style import CHANNEL_COLOURS, SCENE_COLOURS
 from roadevo.analysis.topdown import tile_outline
+from roadevo.camera.colour_space import COMPONENT_NAMES, DEFAULT_COLOUR_SPACE
 from roadevo.errors import OutputError, RunDirError
 from roadevo.evaluation import postevaluation as pe
 from roadevo.evaluation.agents import Agent, load_agent, run_label
@@ -108,6 +109,7 @@ def colour_weights_figure(agent: Agent, path: str | Path, road_seed: int = 0, he
     from matplotlib.figure import Figure
 
     road, settings, trials = colour_weight_trials(agent, road_seed, heading_deg, steps, noise_seed, scenes)
+    rgb = settings.colour_space == DEFAULT_COLOUR_SPACE  # else α, β, γ weight another space's components, not the channels
     fig = Figure(figsize=(4.2 * len(scenes) + 3.2, 3.8), layout="constrained")
     axes = fig.subplots(1, len(scenes) + 1, gridspec_kw={"width_ratios": [4.2] * len(scenes) + [3.2]})
     means = []
@@ -116,7 +118,8 @@ def colour_weights_figure(agent: Agent, path: str | Path, road_seed: int = 0, he
         weights = trace[:, COL["alpha"] : COL["alpha"] + 3]
         means.append(np.nanmean(weights, axis=0))
         for ch, name in enumerate(("α", "β", "γ")):
-            ax.plot(np.arange(len(t)), weights[:, ch], color=CHANNEL_COLOURS[ch], lw=1.5, label=f"{name} ({CHANNELS[ch]})")
+            component = CHANNELS[ch] if rgb else COMPONENT_NAMES[settings.colour_space][ch]
+            ax.plot(np.arange(len(t)), weights[:, ch], color=CHANNEL_COLOURS[ch], lw=1.5, label=f"{name} ({component})")
         noise = scene.noise_channel
         if summary["left_road"]:
             ax.axvline(summary["steps"] - 1, color="black", ls="--", lw=0.8)
@@ -135,12 +138,14 @@ def colour_weights_figure(agent: Agent, path: str | Path, road_seed: int = 0, he
     x = np.arange(len(scenes))
     for ch in range(3):
         ax.bar(x + (ch - 1) * 0.27, means[:, ch], width=0.27, color=CHANNEL_COLOURS[ch], label="αβγ"[ch])
-    for i, (scene, _, _) in enumerate(trials):  # mark the noise channel's bar
+    for i, (scene, _, _) in enumerate(trials):  # mark the noise channel's bar, where a bar is a channel
         noise = scene.noise_channel
-        ax.text(i + (noise - 1) * 0.27, means[i, noise] + 0.02, "N", ha="center", fontsize=8, weight="bold")
+        if rgb:
+            ax.text(i + (noise - 1) * 0.27, means[i, noise] + 0.02, "N", ha="center", fontsize=8, weight="bold")
     ax.set_xticks(x, [f"scene {s}" for s in scenes])
     ax.set_ylim(0, 1)
-    ax.set_title("mean weight over the trial\n(N: the scene's noise channel)", fontsize=9)
+    ax.set_title("mean weight over the trial\n" + ("(N: the scene's noise channel)" if rgb else
+                 f"(of the {settings.colour_space} components {', '.join(COMPONENT_NAMES[settings.colour_space])})"), fontsize=9)
     ax.legend(fontsize=7)
     fig.suptitle(f"Colour weights of agent {agent.label} (road seed {road_seed}, heading {heading_deg:+g}°, "
                  f"noise seed {noise_seed}, {settings.perception} perception)", fontsize=10)

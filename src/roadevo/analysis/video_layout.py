@@ -21,6 +21,7 @@ from roadevo.analysis.topdown import tile_outline, topdown_image
 from roadevo.camera.camera import Camera, pixel_geometry
 from roadevo.evaluation.trial_record import COL, TrialRecord
 from roadevo.scene.road import Road
+from roadevo.camera.colour_space import COMPONENT_NAMES
 from roadevo.scene.scenes import CHANNELS, Scene
 
 FIGSIZE_IN = (16.0, 9.0)
@@ -215,7 +216,8 @@ class FrameLayout:
         self.abg_lines = []
         for ch, name in enumerate(("α", "β", "γ")):
             ax.plot(t, tr[:, COL["alpha"] + ch], color=CHANNEL_COLOURS[ch], lw=0.8, alpha=0.25)
-            self.abg_lines.append(self._dyn(ax.plot([], [], color=CHANNEL_COLOURS[ch], lw=1.6, label=f"{name} ({CHANNELS[ch][0].upper()})")[0]))
+            component = COMPONENT_NAMES[rec.settings.colour_space][ch]  # R, G, B unless the run mixes another space
+            self.abg_lines.append(self._dyn(ax.plot([], [], color=CHANNEL_COLOURS[ch], lw=1.6, label=f"{name} ({component})")[0]))
         ax.set_ylim(0, 1)
         ax.legend(loc="upper right", fontsize=7, ncol=3, framealpha=0.8)
         ax.set_title("colour weights over the trial", fontsize=9)
