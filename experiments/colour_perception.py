@@ -58,7 +58,7 @@ def main(argv=None) -> None:
         space = run_config(agent).trial.colour_space
         dynamic += perceives_dynamically(strategies)
         colour_over_time_figure(agent.label, strategies, args.out / f"colour-over-time-{agent.label.replace('/', '-')}.png",
-                                run_config(agent).robot.step_s)
+                                run_config(agent).robot.step_s, colour_space=space)
         for s in strategies:
             informative = [c for c in range(3) if c != s.noise_channel]
             rows.append(dict(agent=agent.label, scene=s.scene, noise_channel="RGB"[s.noise_channel],

@@ -82,3 +82,19 @@ def test_a_fixed_mix_in_another_colour_space_is_not_dynamic(tmp_path, space):
     assert np.isclose(sum(s.noise_weight for s in other), 1.0) and not perceives_dynamically(other)
     assert [s.mean_weights for s in other] == [s.mean_weights for s in rgb]
     np.testing.assert_allclose([s.channel_weights for s in rgb], [s.mean_weights for s in rgb], rtol=0, atol=1e-12)
+
+
+def test_the_colour_over_time_figure_names_shares_in_another_space(tmp_path, monkeypatch):
+    """In RGB its lines are α, β, γ; in another space they are the channels' shares of the mix."""
+    from roadevo.analysis import figures
+
+    drawn = []
+    monkeypatch.setattr(figures, "_save", lambda fig, path: drawn.append(fig))
+    trials = [t for t in postevaluation.test1_suite() if t.heading_deg == 0.0 and t.road_kind == "straight"]
+    strategies = colour_strategy(Agent(straight_driver_genome(), "s"), trials)
+    figures.colour_over_time_figure("s", strategies, tmp_path / "a.png")
+    figures.colour_over_time_figure("s", strategies, tmp_path / "b.png", colour_space="opponent")
+    legends = [[t.get_text() for t in fig.axes[0].get_legend().get_texts()] for fig in drawn]
+    assert legends[0] == ["α (red) = noise", "β (green)", "γ (blue)"]
+    assert legends[1] == ["red = noise", "green", "blue"]
+    assert drawn[1].axes[0].get_ylabel() == "share of the opponent mix (mean over trials)"

@@ -16,6 +16,7 @@ from matplotlib.figure import Figure
 
 from roadevo.analysis.style import CHANNEL_COLOURS
 from roadevo.analysis.tables import FIGURE4_FACTORS
+from roadevo.camera.colour_space import DEFAULT_COLOUR_SPACE
 from roadevo.errors import OutputError
 
 FACTOR_TITLES = {"scene": "colour scene", "road": "road shape", "heading": "start heading"}
@@ -98,12 +99,18 @@ def figure6(data: list[dict], path: str | Path) -> None:
 
 
 CHANNEL_NAMES = ("α (red)", "β (green)", "γ (blue)")
+"""The lines of a mix of R, G, B: α, β, γ are the channels' weights."""
+SHARE_NAMES = ("red", "green", "blue")
+"""The lines of a mix of another colour space's components: the channels' shares of it."""
 
 
-def colour_over_time_figure(label: str, strategies: list, path: str | Path, step_s: float = 0.2) -> None:
+def colour_over_time_figure(label: str, strategies: list, path: str | Path, step_s: float = 0.2,
+                            colour_space: str = DEFAULT_COLOUR_SPACE) -> None:
     """Each camera channel's weight over time in each colour scene (α, β, γ in RGB; their share
-    of the mix in another colour space), averaged over that scene's trials still running
+    of the mix in another ``colour_space``), averaged over that scene's trials still running
     (``roadevo.evaluation.perception.SceneStrategy``), with each scene's noise channel marked."""
+    rgb = colour_space == DEFAULT_COLOUR_SPACE
+    names = CHANNEL_NAMES if rgb else SHARE_NAMES
     fig = Figure(figsize=(4.0 * len(strategies), 3.4), layout="constrained")
     axes = np.atleast_1d(fig.subplots(1, len(strategies), sharey=True))
     for ax, s in zip(axes, strategies):
@@ -113,13 +120,14 @@ def colour_over_time_figure(label: str, strategies: list, path: str | Path, step
         for ch in range(3):
             noise = ch == s.noise_channel
             ax.plot(t, w[:last, ch], color=CHANNEL_COLOURS[ch], lw=2.2 if not noise else 1.2, ls=":" if noise else "-",
-                    label=CHANNEL_NAMES[ch] + (" = noise" if noise else ""))
+                    label=names[ch] + (" = noise" if noise else ""))
         ax.set_title(f"scene {s.scene}: noise weight {s.noise_weight:.2f}, success {s.success_pct:.0f} %\n"
                      f"mix settles after {s.settle_step_median:g} steps (median of {s.trials})", fontsize=9)
         ax.set_xlabel("time (s)")
         ax.set_ylim(0, 1)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7, loc="upper right")
-    axes[0].set_ylabel("colour weight (mean over trials)")
+    axes[0].set_ylabel("colour weight (mean over trials)" if rgb else
+                       f"share of the {colour_space} mix (mean over trials)")
     fig.suptitle(f"Colour perception of agent {label} over its Test I trials", fontsize=10)
     _save(fig, path)

@@ -19,9 +19,9 @@ import numpy as np
 from roadevo.analysis.style import CHANNEL_COLOURS, LEFT_ROAD_COLOUR, MOVE_COLOUR, START_TILE_COLOUR, TRAIL_COLOUR, WHEEL_COLOURS
 from roadevo.analysis.topdown import tile_outline, topdown_image
 from roadevo.camera.camera import Camera, pixel_geometry
+from roadevo.camera.colour_space import COMPONENT_NAMES
 from roadevo.evaluation.trial_record import COL, TrialRecord
 from roadevo.scene.road import Road
-from roadevo.camera.colour_space import COMPONENT_NAMES
 from roadevo.scene.scenes import CHANNELS, Scene
 
 FIGSIZE_IN = (16.0, 9.0)
