@@ -70,7 +70,7 @@ def main(argv=None) -> None:
                              reversed_pct="" if s.reversed_share is None else round(100 * s.reversed_share, 1),
                              colour_space=space))
         print(f"{agent.label}: noise weights " + ", ".join(f"scene {s.scene} {s.noise_weight:.2f}" for s in strategies)
-              + f"; success " + ", ".join(f"{s.success_pct:.0f} %" for s in strategies))
+              + "; success " + ", ".join(f"{s.success_pct:.0f} %" for s in strategies))
     with open(args.out / "perception.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0]), lineterminator="\n")
         w.writeheader()

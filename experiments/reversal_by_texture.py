@@ -17,7 +17,6 @@ test2.csv. Writes DIR/reversal-by-texture.csv and DIR/reversal-by-texture.md. Ex
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 from pathlib import Path
 
@@ -26,19 +25,17 @@ import numpy as np
 from roadevo.analysis import tables
 from roadevo.analysis.postevaluation_files import POSTEVALUATION_JSON, TEST2_CSV
 from roadevo.evaluation.agents import load_agent, run_config
-from roadevo.evaluation.postevaluation import ENV_CHUNK, postevaluation_settings, test2_suite
-from roadevo.scene.world_map import MapBuffer
-from roadevo.trial.engine import TRACE_COLUMNS, TrialEngine
+from roadevo.evaluation.outcomes import SOLVED_PCT
+from roadevo.evaluation.postevaluation import postevaluation_settings, test2_suite, traced_trials
+from roadevo.trial.engine import TRACE_COLUMNS
 
 SWITCH = 0.5
 """Two orderings of a pair 'switch' when their shares of reversed steps differ by more than this."""
-FOLLOWED = 50.0
-"""An ordering is followed when its success is at least this, in % (summarise_test2.py's rule)."""
 REVERSED_COLUMN = TRACE_COLUMNS.index("reversed")
 
 
-def test2_agent(run: Path) -> tuple[str, int, dict]:
-    """(agent label, generation, Test II settings) of the run's Test II (RUN/test2/)."""
+def test2_agent(run: Path) -> tuple[str, int, dict, list[dict]]:
+    """(agent label, generation, Test II settings, trial rows) of the run's Test II (RUN/test2/)."""
     settings_file, trials_file = run / "test2" / POSTEVALUATION_JSON, run / "test2" / TEST2_CSV
     if not settings_file.is_file() or not trials_file.is_file():
         raise SystemExit(f"{run}: no finished Test II (expected {settings_file} and {trials_file})")
@@ -46,28 +43,22 @@ def test2_agent(run: Path) -> tuple[str, int, dict]:
     labels = {r["agent"] for r in rows}
     if len(labels) != 1:
         raise SystemExit(f"{trials_file}: expected one agent, found {len(labels)}")
-    return rows[0]["agent"], int(rows[0]["generation"]), json.loads(settings_file.read_text())
+    return rows[0]["agent"], int(rows[0]["generation"]), json.loads(settings_file.read_text()), rows
 
 
 def reversal_by_ordering(run: Path) -> list[dict]:
     """One row per ordering (road texture on ground texture) of the run's Test II agent."""
-    label, generation, saved = test2_agent(run)
+    label, generation, saved, recorded_rows = test2_agent(run)
     agent = load_agent(run, generation)
     cfg = run_config(agent)
     if not cfg.trial.reversal_neuron:
         raise SystemExit(f"{run}: its network has no reversal neuron (trial.reversal_neuron is false)")
     trials = test2_suite(int(saved["roads_per_pair"]), tile_angles=saved["tile_angles"])
     settings = postevaluation_settings(cfg, saved["sensor_preset"])
-    buffer, reversed_share, success = MapBuffer(), [], []
-    for start in range(0, len(trials), ENV_CHUNK):
-        part = trials[start : start + ENV_CHUNK]
-        engine = TrialEngine([t.environment(cfg.environments.texture_seed) for t in part], settings, cfg.camera, buffer)
-        res = engine.run(agent.genome[None], trace=True)
-        for k, t in enumerate(part):
-            reversed_share.append(float(res.trace[0, k, : res.steps[0, k], REVERSED_COLUMN].mean()))
-        success.extend(res.tiles_reached[0] >= np.array([t.road.n_tiles - 2 for t in part]))
-        del engine, res
-    recorded = {int(r["trial"]): int(r["success"]) for r in tables.read_trials_csv(run / "test2" / TEST2_CSV)}
+    reversed_flags, steps, success = traced_trials(agent.genome, trials, settings, cfg.camera, cfg.environments.texture_seed,
+                                                   [REVERSED_COLUMN])
+    reversed_share = [float(flags[:n, 0].mean()) for flags, n in zip(reversed_flags, steps)]
+    recorded = {int(r["trial"]): int(r["success"]) for r in recorded_rows}
     mismatch = [t.index for t, s in zip(trials, success) if recorded[t.index] != int(s)]
     if mismatch:
         raise SystemExit(f"{run}: the rerun differs from its test2.csv in {len(mismatch)} trials (first {mismatch[0]})")
@@ -87,7 +78,7 @@ def pair_summary(rows: list[dict]) -> dict:
     pairs = {tuple(sorted(k)) for k in by}
     switching = [p for p in sorted(pairs)
                  if abs(by[p]["reversed_pct"] - by[p[::-1]]["reversed_pct"]) > 100 * SWITCH]
-    both = [p for p in switching if min(by[p]["success_pct"], by[p[::-1]]["success_pct"]) >= FOLLOWED]
+    both = [p for p in switching if min(by[p]["success_pct"], by[p[::-1]]["success_pct"]) >= SOLVED_PCT]
     reversed_all = float(np.average([r["reversed_pct"] for r in rows], weights=[r["trials"] for r in rows]))
     return {"agent": rows[0]["agent"], "pairs": len(pairs), "reversed_pct": round(reversed_all, 1),
             "switching": len(switching), "switching_both_ways": len(both),

@@ -29,7 +29,6 @@ from roadevo.evaluation.outcomes import SOLVED_PCT  # an ordering is followed at
 from roadevo.scene.texture import PALETTES
 
 
-
 def grey_level(texture: str) -> float:
     """The mean grey level (R + G + B) / 3 of a Test II texture's palette."""
     return sum(PALETTES[texture][0]) / 3.0

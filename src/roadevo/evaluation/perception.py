@@ -23,16 +23,15 @@ import numpy as np
 
 from roadevo.camera.colour_space import colour_space_map
 from roadevo.evaluation.agents import Agent, run_config
-from roadevo.evaluation.postevaluation import ENV_CHUNK, Test1Trial, postevaluation_settings, test1_suite
+from roadevo.evaluation.postevaluation import ENV_CHUNK, Test1Trial, postevaluation_settings, test1_suite, traced_trials
 from roadevo.scene.scenes import colour_scene
-from roadevo.scene.world_map import MapBuffer
-from roadevo.trial.engine import TRACE_COLUMNS, TrialEngine
+from roadevo.trial.engine import TRACE_COLUMNS
 
 NOISE_WEIGHT_LIMIT = 0.2
 """Largest mean noise-channel weight, in every scene, of an agent counted as perceiving dynamically."""
 SETTLE_TOLERANCE = 0.05
 """A mix has settled once every weight stays within this distance of its mean over the trial's second half."""
-WEIGHT_COLUMNS = slice(TRACE_COLUMNS.index("alpha"), TRACE_COLUMNS.index("gamma") + 1)
+WEIGHT_COLUMNS = [TRACE_COLUMNS.index(name) for name in ("alpha", "beta", "gamma")]
 REVERSED_COLUMN = TRACE_COLUMNS.index("reversed")
 
 
@@ -90,18 +89,9 @@ def colour_strategy(agent: Agent, trials: list[Test1Trial] | None = None, chunk:
     cfg = run_config(agent)
     settings = postevaluation_settings(cfg)
     trials = test1_suite(tile_angles=cfg.environments.tile_angles) if trials is None else trials
-    traces, reversed_flags, steps, success = [], [], [], []
-    buffer = MapBuffer()
-    for start in range(0, len(trials), chunk):
-        part = trials[start : start + chunk]
-        engine = TrialEngine([t.environment(cfg.environments.texture_seed, cfg.environments.scene_contrast) for t in part],
-                             settings, cfg.camera, buffer)
-        res = engine.run(agent.genome[None], trace=True)
-        traces.extend(res.trace[0, :, :, WEIGHT_COLUMNS])
-        reversed_flags.extend(res.trace[0, :, :, REVERSED_COLUMN])
-        steps.extend(res.steps[0])
-        success.extend(res.tiles_reached[0] >= np.array([t.road.n_tiles - 2 for t in part]))
-        del engine, res
+    kept, steps, success = traced_trials(agent.genome, trials, settings, cfg.camera, cfg.environments.texture_seed,
+                                         [*WEIGHT_COLUMNS, REVERSED_COLUMN], chunk, scene_contrast=cfg.environments.scene_contrast)
+    traces, reversed_flags = kept[:, :, :3], kept[:, :, 3]
     out = []
     for scene in sorted({t.scene for t in trials}):
         idx = [i for i, t in enumerate(trials) if t.scene == scene]

@@ -259,6 +259,27 @@ def evaluate_genomes(genomes: np.ndarray, trials: list, settings: TrialSettings,
     return Outcomes(reached >= penultimate, reached, 100.0 * np.minimum(reached, penultimate) / penultimate, steps)
 
 
+def traced_trials(genome: np.ndarray, trials: list, settings: TrialSettings, camera: Camera = Camera(),
+                  texture_seed: int = 0, columns: list[int] | None = None, chunk: int = ENV_CHUNK, *,
+                  scene_contrast: float = DEFAULT_SCENE_CONTRAST) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """One genome on every trial with traces, ``chunk`` environments per trial engine: (traces
+    (trials, steps, len(columns)) of the trace ``columns`` (indices into
+    ``roadevo.trial.engine.TRACE_COLUMNS``; all when None), NaN past a trial's end; steps
+    (trials,); success (trials,), as :func:`evaluate_genomes` judges it). Only the columns asked
+    for are kept, so that a long suite's traces fit in memory."""
+    parts, steps, success = [], [], []
+    map_buffer = MapBuffer()
+    for start in range(0, len(trials), chunk):
+        part = trials[start : start + chunk]
+        engine = TrialEngine([t.environment(texture_seed, scene_contrast) for t in part], settings, camera, map_buffer)
+        res = engine.run(np.asarray(genome)[None], trace=True)
+        parts.append(res.trace[0] if columns is None else res.trace[0][:, :, columns])
+        steps.append(res.steps[0])
+        success.append(res.tiles_reached[0] >= np.array([t.road.n_tiles - 2 for t in part]))
+        del engine, res
+    return np.concatenate(parts), np.concatenate(steps), np.concatenate(success)
+
+
 def evaluate_agents(agents: list[Agent], trials: list, sensor_preset: str | None = None,
                     progress: str | None = None, *, scene_contrast: float | None = None) -> Outcomes:
     """Each agent on every trial, with its own run's settings (perception, camera, textures,
