@@ -277,3 +277,20 @@ def test_recorded_test1_of_the_best_lab_agents_is_reproduced(run_dir, generation
         steps = outcomes.steps[0].tolist()
         assert all(r["steps"] == n for r, n in zip(recorded, steps) if r["success"])
         assert all(abs(r["steps"] - n) <= 1 for r, n in zip(recorded, steps))
+
+
+def test_traced_trials_give_evaluate_genomes_outcomes_and_the_columns_asked_for():
+    from roadevo.trial.engine import TRACE_COLUMNS, TrialSettings
+
+    trials = pe.test1_suite()[:25]  # two chunks of the default size, the second short
+    settings = TrialSettings(max_steps=60, stop_at_penultimate=True)
+    genome = straight_driver_genome()
+    plain = pe.evaluate_genomes(genome, trials, settings)
+    alpha = TRACE_COLUMNS.index("alpha")
+    kept, steps, success = pe.traced_trials(genome, trials, settings, columns=[alpha])
+    full, _, _ = pe.traced_trials(genome, trials, settings)
+    assert kept.shape == (25, 60, 1) and full.shape == (25, 60, len(TRACE_COLUMNS))
+    np.testing.assert_array_equal(steps, plain.steps[0])
+    np.testing.assert_array_equal(success, plain.success[0])
+    np.testing.assert_array_equal(kept[..., 0], full[..., alpha])
+    assert all(np.isnan(kept[i, n:]).all() and np.isfinite(kept[i, :n]).all() for i, n in enumerate(steps))
