@@ -77,7 +77,7 @@ def main(argv=None) -> int:
             print(f"run {run}: {name_a} best {best[name_a][0]} {best[name_a][1]:.1f} % (solves: {best[name_a][2]}), "
                   f"{name_b} best {best[name_b][0]} {best[name_b][1]:.1f} % (solves: {best[name_b][2]})")
     print(f"largest change of a run's best agent's success: {max(best_moves):.2f} points")
-    print(f"runs solving all three scenes among these agents: "
+    print("runs solving all three scenes among these agents: "
           + ", ".join(f"{label} {n} of {len(runs)}" for label, n in solving.items()))
     return 0
 

@@ -22,7 +22,6 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
 
 from roadevo.evaluation.outcomes import (  # noqa: E402
     BLIND_DRIVER_CEILING, ESCAPE_WINDOW, FOLLOWER_FITNESS, rank_sum_test, run_outcome, running_mean, wilson_interval,

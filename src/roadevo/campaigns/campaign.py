@@ -218,8 +218,8 @@ def claim_directory(spec: CampaignSpec, out: Path) -> list[str]:
             changes = others + extensions
             raise CampaignError(f"{path}: {spec.source} no longer describes the campaign in {out} "
                                 f"({len(changes)} change{'s' * (len(changes) > 1)}):\n  " + "\n  ".join(changes) +
-                                f"\nrerun the spec it was started with, or give another --out (a spec may only extend "
-                                f"a campaign: raise generations, add seeds, change post-steps)")
+                                "\nrerun the spec it was started with, or give another --out (a spec may only extend "
+                                "a campaign: raise generations, add seeds, change post-steps)")
         if extensions:
             from roadevo.evolution.rundir import atomic_write_bytes
 

@@ -15,7 +15,7 @@ import numpy as np
 
 from roadevo.errors import RunDirError
 from roadevo.evaluation.agents import load_agent, run_config, run_label
-from roadevo.evaluation.outcomes import SOLVED_PCT, solves_all_scenes
+from roadevo.evaluation.outcomes import solves_all_scenes
 from roadevo.evaluation.postevaluation import (TEST1_SCENES, Test1Trial, check_unique_labels, evaluate_agents, suite_tile_angles,
                                                test1_suite)
 from roadevo.evolution.rundir import read_generations
