@@ -1,0 +1,107 @@
+"""Runs of two readings on the same seeds, judged run against run: pairs the rows of a
+summarise_test1.py runs.csv by seed, and for each variant against the baseline counts the seeds
+whose best Test I agent scores higher, lower or the same (the exact sign test on the untied
+ones), and the seeds that solve all three scenes in both, in one only or in neither (McNemar's
+exact test on the discordant ones). Runs on the same seed start from the same population and
+face the same evolution roads, so where only a setting differs the pairing removes the seed's
+own luck from the comparison.
+
+    C=docs/results/colour-spaces
+    python experiments/paired_test1.py $C/summary/runs.csv --baseline high-contrast
+
+Seeds that only one side has are listed and left out of the counts. Exit status 0.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+from pathlib import Path
+
+from roadevo.evaluation.outcomes import format_p_value, sign_test
+
+RUNS_COLUMNS = ("variant", "seed", "test1_agent", "test1_success_pct", "solves_all_scenes")
+
+
+def runs_by_variant(runs_csv: Path) -> dict[str, dict[int, dict]]:
+    """Variant -> seed -> {agent, pct, solves} from summarise_test1.py's runs.csv; a run
+    without a Test I (empty test1_agent) is left out."""
+    if not runs_csv.is_file():
+        raise SystemExit(f"{runs_csv}: no such file (expected experiments/summarise_test1.py's runs.csv)")
+    variants: dict[str, dict[int, dict]] = {}
+    with open(runs_csv, newline="") as f:
+        reader = csv.DictReader(f)
+        missing = [c for c in RUNS_COLUMNS if c not in (reader.fieldnames or ())]
+        if missing:
+            raise SystemExit(f"{runs_csv}: no column {', '.join(missing)} (expected summarise_test1.py's runs.csv)")
+        for line, row in enumerate(reader, start=2):
+            if not row["test1_agent"]:
+                continue
+            try:
+                seed, pct = int(row["seed"]), float(row["test1_success_pct"])
+                solves = {"0": False, "1": True}[row["solves_all_scenes"]]
+            except (ValueError, KeyError):
+                raise SystemExit(f"{runs_csv}, line {line}: expected an integer seed, a test1_success_pct "
+                                 f"and a solves_all_scenes of 0 or 1, got {row}") from None
+            runs = variants.setdefault(row["variant"], {})
+            if seed in runs:
+                raise SystemExit(f"{runs_csv}, line {line}: variant {row['variant']} has seed {seed} twice "
+                                 f"({runs[seed]['agent']} and {row['test1_agent']})")
+            runs[seed] = {"agent": row["test1_agent"], "pct": pct, "solves": solves}
+    return variants
+
+
+def compare(baseline: dict[int, dict], other: dict[int, dict]) -> dict:
+    """The paired counts of ``other`` against ``baseline`` over their shared seeds."""
+    shared = sorted(set(baseline) & set(other))
+    higher = sum(other[s]["pct"] > baseline[s]["pct"] for s in shared)
+    lower = sum(other[s]["pct"] < baseline[s]["pct"] for s in shared)
+    only_other = sum(other[s]["solves"] and not baseline[s]["solves"] for s in shared)
+    only_baseline = sum(baseline[s]["solves"] and not other[s]["solves"] for s in shared)
+    both = sum(baseline[s]["solves"] and other[s]["solves"] for s in shared)
+    return {"seeds": shared, "unpaired": sorted(set(baseline) ^ set(other)),
+            "higher": higher, "lower": lower, "tied": len(shared) - higher - lower,
+            "sign_p": sign_test(higher, lower),
+            "solve_both": both, "solve_only_baseline": only_baseline, "solve_only_other": only_other,
+            "solve_neither": len(shared) - both - only_baseline - only_other,
+            "mcnemar_p": sign_test(only_other, only_baseline)}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("runs_csv", type=Path, help="summarise_test1.py's OUT/runs.csv")
+    ap.add_argument("--baseline", required=True, help="the variant the others are paired with")
+    ap.add_argument("--variants", nargs="+", help="the variants to compare (default: every other in the file)")
+    args = ap.parse_args(argv)
+    variants = runs_by_variant(args.runs_csv)
+    if args.baseline not in variants:
+        raise SystemExit(f"{args.runs_csv}: no variant {args.baseline!r} (it has {', '.join(sorted(variants))})")
+    names = args.variants or sorted(v for v in variants if v != args.baseline)
+    unknown = [v for v in names if v not in variants]
+    if unknown:
+        raise SystemExit(f"{args.runs_csv}: no variant {', '.join(map(repr, unknown))} (it has {', '.join(sorted(variants))})")
+    base = variants[args.baseline]
+    for name in names:
+        other = variants[name]
+        result = compare(base, other)
+        if not result["seeds"]:
+            raise SystemExit(f"{args.runs_csv}: {name} and {args.baseline} share no seed")
+        print(f"\n| seed | {args.baseline} | best Test I | solves | {name} | best Test I | solves |")
+        print("|---:|---|---:|---|---|---:|---|")
+        for s in result["seeds"]:
+            a, b = base[s], other[s]
+            print(f"| {s} | {a['agent']} | {a['pct']:.1f} % | {'yes' if a['solves'] else 'no'} "
+                  f"| {b['agent']} | {b['pct']:.1f} % | {'yes' if b['solves'] else 'no'} |")
+        print(f"\n{name} against {args.baseline} on {len(result['seeds'])} seeds: best Test I higher in "
+              f"{result['higher']}, lower in {result['lower']}, the same in {result['tied']} "
+              f"(sign test p = {format_p_value(result['sign_p'])}); solve all three scenes in both "
+              f"{result['solve_both']}, only {args.baseline} {result['solve_only_baseline']}, only {name} "
+              f"{result['solve_only_other']}, neither {result['solve_neither']} "
+              f"(McNemar p = {format_p_value(result['mcnemar_p'])})")
+        if result["unpaired"]:
+            print(f"left out, on one side only: seeds {', '.join(map(str, result['unpaired']))}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,64 @@
+"""experiments/paired_test1.py on a hand-made summarise_test1.py runs.csv."""
+
+import pytest
+
+from helpers import load_experiment
+
+HEADER = "variant,seed,test1_agent,test1_success_pct,solves_all_scenes\n"
+
+
+def _runs(path, rows):
+    path.write_text(HEADER + "".join(",".join(map(str, row)) + "\n" for row in rows))
+    return path
+
+
+def test_seeds_pair_and_both_counts_follow_by_hand(tmp_path, capsys):
+    script = load_experiment("paired_test1")
+    runs = _runs(tmp_path / "runs.csv", [
+        ("base", 1, "1-10", 40.0, 0), ("base", 2, "2-20", 60.0, 1), ("base", 3, "3-30", 50.0, 0),
+        ("base", 4, "4-40", 30.0, 0), ("base", 9, "9-90", 70.0, 1),
+        ("new", 1, "1-11", 55.0, 1), ("new", 2, "2-21", 45.0, 0), ("new", 3, "3-31", 50.0, 0),
+        ("new", 4, "4-41", 65.0, 1), ("new", 5, "5-51", 80.0, 1), ("new", 6, "", "", ""),
+    ])
+    result = script.compare(*(script.runs_by_variant(runs)[v] for v in ("base", "new")))
+    # seeds 1-4 pair: higher at 1 and 4, lower at 2, tied at 3; solving: only new at 1 and 4, only base at 2
+    assert result["seeds"] == [1, 2, 3, 4] and result["unpaired"] == [5, 9]
+    assert (result["higher"], result["lower"], result["tied"]) == (2, 1, 1)
+    assert (result["solve_both"], result["solve_only_baseline"], result["solve_only_other"], result["solve_neither"]) == (0, 1, 2, 1)
+    assert result["sign_p"] == pytest.approx(1.0) and result["mcnemar_p"] == pytest.approx(1.0)
+    assert script.main([str(runs), "--baseline", "base"]) == 0
+    out = capsys.readouterr().out
+    assert ("new against base on 4 seeds: best Test I higher in 2, lower in 1, the same in 1 (sign test p = 1.000); "
+            "solve all three scenes in both 0, only base 1, only new 2, neither 1 (McNemar p = 1.000)") in out
+    assert "| 2 | 2-20 | 60.0 % | yes | 2-21 | 45.0 % | no |" in out
+    assert "left out, on one side only: seeds 5, 9" in out
+
+
+def test_six_wins_of_six_are_significant(tmp_path, capsys):
+    script = load_experiment("paired_test1")
+    runs = _runs(tmp_path / "runs.csv", [row for s in range(6)
+                                         for row in (("a", s, f"{s}-1", 10.0, 0), ("b", s, f"{s}-2", 20.0, 0))])
+    assert script.main([str(runs), "--baseline", "a"]) == 0
+    assert "higher in 6, lower in 0, the same in 0 (sign test p = 0.031)" in capsys.readouterr().out  # 2 / 2**6
+
+
+def test_bad_input_is_refused_with_the_file_and_what_was_expected(tmp_path):
+    script = load_experiment("paired_test1")
+    with pytest.raises(SystemExit, match="missing.csv: no such file"):
+        script.runs_by_variant(tmp_path / "missing.csv")
+    no_column = tmp_path / "cols.csv"
+    no_column.write_text("variant,seed\nbase,1\n")
+    with pytest.raises(SystemExit, match="cols.csv: no column test1_agent, test1_success_pct, solves_all_scenes"):
+        script.runs_by_variant(no_column)
+    bad = _runs(tmp_path / "bad.csv", [("base", 1, "1-10", 40.0, "yes")])
+    with pytest.raises(SystemExit, match="bad.csv, line 2: expected an integer seed"):
+        script.runs_by_variant(bad)
+    twice = _runs(tmp_path / "twice.csv", [("base", 1, "1-10", 40.0, 0), ("base", 1, "1-12", 45.0, 0)])
+    with pytest.raises(SystemExit, match="line 3: variant base has seed 1 twice"):
+        script.runs_by_variant(twice)
+    ok = _runs(tmp_path / "ok.csv", [("base", 1, "1-10", 40.0, 0)])
+    with pytest.raises(SystemExit, match=r"no variant 'other' \(it has base\)"):
+        script.main([str(ok), "--baseline", "other"])
+    with pytest.raises(SystemExit, match="new and base share no seed"):
+        script.main([str(_runs(tmp_path / "apart.csv", [("base", 1, "1-10", 40.0, 0), ("new", 2, "2-2", 1.0, 0)])),
+                     "--baseline", "base"])
