@@ -1,0 +1,80 @@
+"""What each colour component sees of the road in the three colour scenes of Table 1: the mean
+road-minus-ground value of the component (components c = M·rgb + offset,
+roadevo.camera.colour_space), and the noise channel's share of it (|M[k, noise]| / Σ_j |M[k, j]|).
+
+Table 1 makes every fixed non-negative mix of R, G, B blind in one scene: each channel is H on
+the road in one scene, L in another and noise in the third, so R, G and B each show no contrast
+in one scene, and equal weights none in any. That premise is about R, G, B only. A component
+with weights of both signs (a chroma or opponent axis) adds one channel's contrast to another's
+negated, and can see the road in every scene through a fixed mix, while the noise channel keeps
+its share of the component in the scenes where it is noise.
+
+    python experiments/component_contrast.py --contrast 0.6 --out docs/results/colour-spaces/component-contrast
+
+Writes OUT/component-contrast.md and .csv. Exit status 0.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+from pathlib import Path
+
+import numpy as np
+
+from roadevo.camera.colour_space import COLOUR_SPACES, COMPONENT_NAMES, colour_space_map
+from roadevo.scene.scenes import colour_scene
+from roadevo.scene.texture import DEFAULT_SCENE_CONTRAST, TABLE1, scene_channel_values
+
+SCENES = tuple(sorted(TABLE1))
+BLIND_BELOW = 1e-9
+"""A component whose mean road/ground contrast is below this in a scene sees no road there."""
+
+
+def component_contrasts(colour_space: str, contrast: float) -> list[dict]:
+    """Per component of ``colour_space``: its road-minus-ground mean in each scene, and the
+    noise channel's share of it in each scene."""
+    matrix, _ = colour_space_map(colour_space)
+    rows = []
+    for k, name in enumerate(COMPONENT_NAMES[colour_space]):
+        row = {"colour_space": colour_space, "component": name}
+        for scene in SCENES:
+            delta = (np.array(scene_channel_values(scene, "road", contrast))
+                     - np.array(scene_channel_values(scene, "ground", contrast)))
+            noise = colour_scene(scene, contrast=contrast).noise_channel
+            row[f"scene{scene}_contrast"] = float(matrix[k] @ delta)
+            row[f"scene{scene}_noise_share"] = float(abs(matrix[k, noise]) / np.abs(matrix[k]).sum())
+        row["sees_every_scene"] = all(abs(row[f"scene{s}_contrast"]) > BLIND_BELOW for s in SCENES)
+        rows.append(row)
+    return rows
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--contrast", type=float, default=DEFAULT_SCENE_CONTRAST,
+                    help=f"the scenes' H - L (default {DEFAULT_SCENE_CONTRAST}, roadevo's)")
+    ap.add_argument("--out", type=Path, required=True, help="folder for component-contrast.md and .csv")
+    args = ap.parse_args(argv)
+    if not 0.0 <= args.contrast <= 1.0:
+        raise SystemExit(f"--contrast {args.contrast}: expected H - L in [0, 1]")
+    rows = [row for space in COLOUR_SPACES for row in component_contrasts(space, args.contrast)]
+    args.out.mkdir(parents=True, exist_ok=True)
+    with open(args.out / "component-contrast.csv", "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+    lines = [f"Mean road − ground value of each component, H − L = {args.contrast:g} "
+             "(noise channel's share of the component in brackets)", "",
+             "| space | component | " + " | ".join(f"scene {s}" for s in SCENES) + " | sees the road in every scene |",
+             "|---|---|" + "---:|" * len(SCENES) + "---|"]
+    for row in rows:
+        cells = " | ".join(f"{row[f'scene{s}_contrast']:+.3f} ({row[f'scene{s}_noise_share']:.2f})" for s in SCENES)
+        lines.append(f"| {row['colour_space']} | {row['component']} | {cells} | {'yes' if row['sees_every_scene'] else 'no'} |")
+    text = "\n".join(lines) + "\n"
+    (args.out / "component-contrast.md").write_text(text)
+    print(text, end="")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
