@@ -2,12 +2,14 @@
 road-minus-ground value of the component (components c = M·rgb + offset,
 roadevo.camera.colour_space), and the noise channel's share of it (|M[k, noise]| / Σ_j |M[k, j]|).
 
-Table 1 makes every fixed non-negative mix of R, G, B blind in one scene: each channel is H on
-the road in one scene, L in another and noise in the third, so R, G and B each show no contrast
-in one scene, and equal weights none in any. That premise is about R, G, B only. A component
-with weights of both signs (a chroma or opponent axis) adds one channel's contrast to another's
-negated, and can see the road in every scene through a fixed mix, while the noise channel keeps
-its share of the component in the scenes where it is noise.
+In each scene of Table 1 the two informative channels have opposite road contrasts (H on the
+road in one, L in the other), so a mix with non-negative weights adds one contrast to the
+other's negation: R, G or B alone, or two of them weighted equally, shows none in one scene,
+equal weights none in any, and no fixed non-negative mix keeps more than (H − L)/3 in its worst
+scene (weights 2/3, 1/3, 0; the script finds it on a grid over the weights). A component with
+weights of opposite signs (a chroma or opponent axis) subtracts instead, and can see the road
+better in every scene through a fixed mix, while the noise channel keeps its share of the
+component in the scenes where it is noise.
 
     python experiments/component_contrast.py --contrast 0.6 --out docs/results/colour-spaces/component-contrast
 
@@ -49,6 +51,21 @@ def component_contrasts(colour_space: str, contrast: float) -> list[dict]:
     return rows
 
 
+def best_fixed_rgb_mix(contrast: float, steps: int = 60) -> tuple[tuple[float, float, float], float]:
+    """The non-negative R, G, B weights (summing to 1, on a grid of ``steps`` per unit) whose
+    smallest |road − ground| over the three scenes is largest, and that contrast."""
+    deltas = [np.array(scene_channel_values(s, "road", contrast)) - np.array(scene_channel_values(s, "ground", contrast))
+              for s in SCENES]
+    best, best_mix = -1.0, (0.0, 0.0, 0.0)
+    for i in range(steps + 1):
+        for j in range(steps + 1 - i):
+            mix = np.array([i, j, steps - i - j], dtype=np.float64) / steps
+            worst = min(abs(float(mix @ d)) for d in deltas)
+            if worst > best + 1e-12:
+                best, best_mix = worst, tuple(float(w) for w in mix)
+    return best_mix, best
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--contrast", type=float, default=DEFAULT_SCENE_CONTRAST,
@@ -70,6 +87,9 @@ def main(argv=None) -> int:
     for row in rows:
         cells = " | ".join(f"{row[f'scene{s}_contrast']:+.3f} ({row[f'scene{s}_noise_share']:.2f})" for s in SCENES)
         lines.append(f"| {row['colour_space']} | {row['component']} | {cells} | {'yes' if row['sees_every_scene'] else 'no'} |")
+    mix, worst = best_fixed_rgb_mix(args.contrast)
+    lines += ["", f"The best fixed non-negative R, G, B mix in its worst scene: {worst:.3f} "
+              f"(weights {', '.join(f'{w:.2f}' for w in mix)})"]
     text = "\n".join(lines) + "\n"
     (args.out / "component-contrast.md").write_text(text)
     print(text, end="")

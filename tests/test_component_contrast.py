@@ -22,6 +22,9 @@ def test_rgb_channels_are_each_blind_in_one_scene_and_signed_axes_are_not(tmp_pa
     # Cr = 0.5 R - 0.418688 G - 0.081312 B on scene 1's (0, -c, +c)
     assert ycbcr["Cr"]["scene1_contrast"] == pytest.approx(0.418688 * c - 0.081312 * c)
     assert ycbcr["Cr"]["scene3_noise_share"] == pytest.approx(0.081312)
+    # sorted weights w1 >= w2 >= w3 keep min(w1 - w2, w2 - w3) of the contrast: at most 1/3 of it, at (2/3, 1/3, 0)
+    mix, worst = script.best_fixed_rgb_mix(c)
+    assert worst == pytest.approx(c / 3) and sorted(mix) == pytest.approx([0.0, 1 / 3, 2 / 3])
     assert script.main(["--contrast", "0.6", "--out", str(tmp_path)]) == 0
     assert "| opponent | RG | +0.300 (0.50) | +0.300 (0.50) | -0.600 (0.00) | yes |" in capsys.readouterr().out
     assert (tmp_path / "component-contrast.csv").read_text().startswith("colour_space,component,scene1_contrast")
