@@ -11,9 +11,13 @@ weights of opposite signs (a chroma or opponent axis) subtracts instead, and can
 better in every scene through a fixed mix, while the noise channel keeps its share of the
 component in the scenes where it is noise.
 
+The same for the 15 texture pairs of Test II (the textures' mean palettes, road minus ground;
+the sign flips with the ordering), where nothing is noise: how far apart each component sees
+the two textures.
+
     python experiments/component_contrast.py --contrast 0.6 --out docs/results/colour-spaces/component-contrast
 
-Writes OUT/component-contrast.md and .csv. Exit status 0.
+Writes OUT/component-contrast.md and .csv, and OUT/test2-pairs.csv. Exit status 0.
 """
 
 from __future__ import annotations
@@ -26,7 +30,7 @@ import numpy as np
 
 from roadevo.camera.colour_space import COLOUR_SPACES, COMPONENT_NAMES, colour_space_map
 from roadevo.scene.scenes import colour_scene
-from roadevo.scene.texture import DEFAULT_SCENE_CONTRAST, TABLE1, scene_channel_values
+from roadevo.scene.texture import DEFAULT_SCENE_CONTRAST, PALETTES, TABLE1, TEXTURE_NAMES, scene_channel_values
 
 SCENES = tuple(sorted(TABLE1))
 BLIND_BELOW = 1e-9
@@ -48,6 +52,22 @@ def component_contrasts(colour_space: str, contrast: float) -> list[dict]:
             row[f"scene{scene}_noise_share"] = float(abs(matrix[k, noise]) / np.abs(matrix[k]).sum())
         row["sees_every_scene"] = all(abs(row[f"scene{s}_contrast"]) > BLIND_BELOW for s in SCENES)
         rows.append(row)
+    return rows
+
+
+def test2_pair_contrasts() -> list[dict]:
+    """Per unordered pair of Test II textures (in TEXTURE_NAMES order): the difference of their
+    mean palettes in each component of every space, first texture minus second."""
+    rows = []
+    for i, first in enumerate(TEXTURE_NAMES):
+        for second in TEXTURE_NAMES[i + 1:]:
+            delta = np.array(PALETTES[first][0]) - np.array(PALETTES[second][0])
+            row = {"pair": f"{first}/{second}"}
+            for space in COLOUR_SPACES:
+                matrix, _ = colour_space_map(space)
+                for name, value in zip(COMPONENT_NAMES[space], matrix @ delta):
+                    row[f"{space}_{name}"] = float(value)
+            rows.append(row)
     return rows
 
 
@@ -87,6 +107,19 @@ def main(argv=None) -> int:
     for row in rows:
         cells = " | ".join(f"{row[f'scene{s}_contrast']:+.3f} ({row[f'scene{s}_noise_share']:.2f})" for s in SCENES)
         lines.append(f"| {row['colour_space']} | {row['component']} | {cells} | {'yes' if row['sees_every_scene'] else 'no'} |")
+    pairs = test2_pair_contrasts()
+    with open(args.out / "test2-pairs.csv", "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=list(pairs[0]))
+        writer.writeheader()
+        writer.writerows(pairs)
+    columns = [c for c in pairs[0] if c != "pair"]
+    lines += ["", "Test II's 15 texture pairs, the difference of their mean palettes in each component "
+              "(first minus second)", "",
+              "| pair | " + " | ".join(c.replace("_", " ") for c in columns) + " |",
+              "|---|" + "---:|" * len(columns)]
+    lines += [f"| {row['pair']} | " + " | ".join(f"{row[c]:+.3f}" for c in columns) + " |" for row in pairs]
+    medians = {c: float(np.median([abs(row[c]) for row in pairs])) for c in columns}
+    lines += ["", "median |difference| over the pairs: " + ", ".join(f"{c.replace('_', ' ')} {v:.3f}" for c, v in medians.items())]
     mix, worst = best_fixed_rgb_mix(args.contrast)
     lines += ["", f"The best fixed non-negative R, G, B mix in its worst scene: {worst:.3f} "
               f"(weights {', '.join(f'{w:.2f}' for w in mix)})"]

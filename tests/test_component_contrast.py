@@ -30,6 +30,17 @@ def test_rgb_channels_are_each_blind_in_one_scene_and_signed_axes_are_not(tmp_pa
     assert (tmp_path / "component-contrast.csv").read_text().startswith("colour_space,component,scene1_contrast")
 
 
+def test_test2_pairs_are_the_palette_differences_in_each_component():
+    from roadevo.scene.texture import PALETTES, TEXTURE_NAMES
+
+    pairs = load_experiment("component_contrast").test2_pair_contrasts()
+    assert len(pairs) == 15 and pairs[0]["pair"] == f"{TEXTURE_NAMES[0]}/{TEXTURE_NAMES[1]}"
+    (r1, g1, b1), (r2, g2, b2) = PALETTES[TEXTURE_NAMES[0]][0], PALETTES[TEXTURE_NAMES[1]][0]
+    assert pairs[0]["rgb_G"] == pytest.approx(g1 - g2)
+    assert pairs[0]["opponent_RG"] == pytest.approx(((r1 - r2) - (g1 - g2)) / 2)
+    assert pairs[0]["opponent_I"] == pytest.approx(((r1 - r2) + (g1 - g2) + (b1 - b2)) / 3)
+
+
 def test_a_contrast_outside_0_1_is_refused(tmp_path):
     with pytest.raises(SystemExit, match=r"--contrast 1.5: expected H - L in \[0, 1\]"):
         load_experiment("component_contrast").main(["--contrast", "1.5", "--out", str(tmp_path)])
