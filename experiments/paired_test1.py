@@ -92,7 +92,8 @@ def main(argv=None) -> int:
             a, b = base[s], other[s]
             print(f"| {s} | {a['agent']} | {a['pct']:.1f} % | {'yes' if a['solves'] else 'no'} "
                   f"| {b['agent']} | {b['pct']:.1f} % | {'yes' if b['solves'] else 'no'} |")
-        print(f"\n{name} against {args.baseline} on {len(result['seeds'])} seeds: best Test I higher in "
+        n = len(result["seeds"])
+        print(f"\n{name} against {args.baseline} on {n} seed{'s' * (n != 1)}: best Test I higher in "
               f"{result['higher']}, lower in {result['lower']}, the same in {result['tied']} "
               f"(sign test p = {format_p_value(result['sign_p'])}); solve all three scenes in both "
               f"{result['solve_both']}, only {args.baseline} {result['solve_only_baseline']}, only {name} "

@@ -62,3 +62,20 @@ def test_bad_input_is_refused_with_the_file_and_what_was_expected(tmp_path):
     with pytest.raises(SystemExit, match="new and base share no seed"):
         script.main([str(_runs(tmp_path / "apart.csv", [("base", 1, "1-10", 40.0, 0), ("new", 2, "2-2", 1.0, 0)])),
                      "--baseline", "base"])
+
+
+def test_it_reads_what_summarise_test1_writes(tmp_path, capsys):
+    """The column contract, on two committed runs of seed 203 that differ in the scene contrast only."""
+    from pathlib import Path
+
+    results = Path(__file__).resolve().parents[1] / "docs" / "results"
+    at_06, at_04 = results / "high-contrast-2000" / "high-contrast", results / "contrast-0.4-2000" / "contrast-0.4"
+    load_experiment("summarise_test1").main([str(at_06 / "seed-203"), str(at_04 / "seed-203"),
+                                             "--group", f"0.6={at_06}", "--group", f"0.4={at_04}",
+                                             "--baseline", "0.6", "--out", str(tmp_path)])
+    capsys.readouterr()
+    assert load_experiment("paired_test1").main([str(tmp_path / "runs.csv"), "--baseline", "0.6"]) == 0
+    out = capsys.readouterr().out
+    # docs/results.md, "Other contrasts": 203-1859 at 51.6 % against 203-1892 at 71.6 %, which solves
+    assert "| 203 | 203-1859 | 51.6 % | no | 203-1892 | 71.6 % | yes |" in out
+    assert "0.4 against 0.6 on 1 seed: best Test I higher in 1, lower in 0, the same in 0" in out
