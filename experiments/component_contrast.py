@@ -1,6 +1,7 @@
 """What each colour component sees of the road in the three colour scenes of Table 1: the mean
 road-minus-ground value of the component (components c = M·rgb + offset,
-roadevo.camera.colour_space), and the noise channel's share of it (|M[k, noise]| / Σ_j |M[k, j]|).
+roadevo.camera.colour_space), and the noise channel's share of it (the perception analysis's
+camera_channel_shares of the component alone: |M[k, noise]| / Σ_j |M[k, j]|).
 
 In each scene of Table 1 the two informative channels have opposite road contrasts (H on the
 road in one, L in the other), so a mix with non-negative weights adds one contrast to the
@@ -29,6 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from roadevo.camera.colour_space import COLOUR_SPACES, COMPONENT_NAMES, colour_space_map
+from roadevo.evaluation.perception import camera_channel_shares
 from roadevo.scene.scenes import colour_scene
 from roadevo.scene.texture import DEFAULT_SCENE_CONTRAST, PALETTES, TABLE1, TEXTURE_NAMES, scene_channel_values
 
@@ -49,7 +51,7 @@ def component_contrasts(colour_space: str, contrast: float) -> list[dict]:
                      - np.array(scene_channel_values(scene, "ground", contrast)))
             noise = colour_scene(scene, contrast=contrast).noise_channel
             row[f"scene{scene}_contrast"] = float(matrix[k] @ delta)
-            row[f"scene{scene}_noise_share"] = float(abs(matrix[k, noise]) / np.abs(matrix[k]).sum())
+            row[f"scene{scene}_noise_share"] = float(camera_channel_shares(np.eye(3)[k], colour_space)[noise])
         row["sees_every_scene"] = all(abs(row[f"scene{s}_contrast"]) > BLIND_BELOW for s in SCENES)
         rows.append(row)
     return rows
