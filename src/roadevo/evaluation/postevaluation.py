@@ -255,8 +255,13 @@ def evaluate_genomes(genomes: np.ndarray, trials: list, settings: TrialSettings,
         del engine, res  # free this chunk's maps before the next chunk builds its own
         if on_chunk:
             on_chunk(len(part))
-    penultimate = np.array([t.road.n_tiles - 2 for t in trials])
+    penultimate = penultimate_tiles(trials)
     return Outcomes(reached >= penultimate, reached, 100.0 * np.minimum(reached, penultimate) / penultimate, steps)
+
+
+def penultimate_tiles(trials: list) -> np.ndarray:
+    """Each trial's penultimate tile index: reaching it is success (and stops the trial)."""
+    return np.array([t.road.n_tiles - 2 for t in trials])
 
 
 def traced_trials(genome: np.ndarray, trials: list, settings: TrialSettings, camera: Camera = Camera(),
@@ -275,7 +280,7 @@ def traced_trials(genome: np.ndarray, trials: list, settings: TrialSettings, cam
         res = engine.run(np.asarray(genome)[None], trace=True)
         parts.append(res.trace[0] if columns is None else res.trace[0][:, :, columns])
         steps.append(res.steps[0])
-        success.append(res.tiles_reached[0] >= np.array([t.road.n_tiles - 2 for t in part]))
+        success.append(res.tiles_reached[0] >= penultimate_tiles(part))
         del engine, res
     return np.concatenate(parts), np.concatenate(steps), np.concatenate(success)
 
