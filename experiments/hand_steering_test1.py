@@ -104,7 +104,7 @@ def run_trials(rule: Rule, mix: str, trials: list, scene_contrast: float = DEFAU
         obs, info = env.reset(seed=0, options={"scene": trial.scene, "road": road_index,
                                                "heading_deg": trial.heading_deg, "noise_seed": trial.noise_seed})
         weights = roadness_weights(trial.scene if mix == "scene-aware" else int(mix.removeprefix("scene-")))
-        penultimate, reached, done = trial.road.n_tiles - 2, 0, False
+        penultimate, reached, done = trial.road.penultimate_tile, 0, False
         while not done:
             obs, _, terminated, truncated, info = env.step(rule.wheels(obs, weights))
             reached = max(reached, info["tile"])

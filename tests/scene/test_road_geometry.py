@@ -89,6 +89,7 @@ def test_straight_road():
     np.testing.assert_allclose(road.centres[:, 1], 0.0)
     np.testing.assert_allclose(road.centres[:, 0], STEP * np.arange(10))
     assert np.all(road.headings == 0.0)
+    assert road.n_tiles == 10 and road.penultimate_tile == 8  # the goal: the paper's penultimate of ten tiles
 
 
 def test_on_road_circle_radius_and_tile_at():

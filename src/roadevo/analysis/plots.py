@@ -172,7 +172,7 @@ def trajectories_figure(agent: Agent, path: str | Path, progress: bool = False) 
         road = shape.road
         for k in range(road.n_tiles):
             ax.add_patch(Polygon(tile_outline(road, k), closed=True, fc="#d9d2c5", ec="#b8ad99", lw=0.4, zorder=1))
-        for k, colour in ((0, "#00c853"), (road.n_tiles - 2, "#ff1744")):
+        for k, colour in ((0, "#00c853"), (road.penultimate_tile, "#ff1744")):
             ax.add_patch(Polygon(tile_outline(road, k), closed=True, fill=False, ec=colour, lw=1.2, zorder=2))
         ax.add_patch(Circle(road.centres[0], 0.1, color="black", zorder=5))
         for (scene, heading, _), tr, out in zip(shape.environments, tr_list, outs):

@@ -73,7 +73,7 @@ def draw_topdown(ax, scene: Scene, road: Road, annotate: bool = False, pose=None
         for k, (x, y) in enumerate(road.centres):
             ax.add_patch(Circle((x, y), ON_ROAD_RADIUS_M, fill=False, lw=0.6, ec="white", alpha=0.8,
                                 label=f"on-road circles (r = {ON_ROAD_RADIUS_M:.2f} m)" if k == 0 else None))
-        for k, colour, label in ((0, START_TILE_COLOUR, "start tile"), (road.n_tiles - 2, LEFT_ROAD_COLOUR, "penultimate tile")):
+        for k, colour, label in ((0, START_TILE_COLOUR, "start tile"), (road.penultimate_tile, LEFT_ROAD_COLOUR, "penultimate tile")):
             outline = tile_outline(road, k)
             ax.plot(outline[:, 0], outline[:, 1], color=colour, lw=1.5, label=label)
     if pose is not None:

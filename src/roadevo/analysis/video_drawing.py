@@ -175,7 +175,7 @@ class FrameDrawer(FrameLayout):
         for k in near:
             (cx, cy), = px(rec.road.centres[k])
             d.ellipse([(cx - radius, cy - radius), (cx + radius, cy + radius)], outline=(255, 255, 255, 170), width=1)
-        for k, colour in ((0, START_TILE_COLOUR), (rec.road.n_tiles - 2, LEFT_ROAD_COLOUR)):
+        for k, colour in ((0, START_TILE_COLOUR), (rec.road.penultimate_tile, LEFT_ROAD_COLOUR)):
             if k in near:
                 d.line(px(tile_outline(rec.road, k)), fill=rgb255(colour), width=2)
         c, s = math.cos(hd), math.sin(hd)

@@ -184,7 +184,7 @@ class FrameLayout:
         ax.imshow(gp.rgb[::stride, ::stride], extent=gp.extent, interpolation="bilinear")
         for x, y in rec.road.centres:
             ax.add_patch(Circle((x, y), rec.settings.on_road_radius_m, fill=False, lw=0.3, ec="white", alpha=0.7))
-        for k, colour in ((0, START_TILE_COLOUR), (rec.road.n_tiles - 2, LEFT_ROAD_COLOUR)):
+        for k, colour in ((0, START_TILE_COLOUR), (rec.road.penultimate_tile, LEFT_ROAD_COLOUR)):
             o = tile_outline(rec.road, k)
             ax.plot(o[:, 0], o[:, 1], color=colour, lw=1.0)
         ax.set_xlim(gp.extent[0], gp.extent[1])

@@ -74,7 +74,7 @@ def oracle_trial(genome: np.ndarray, env: Environment, settings: TrialSettings =
             break
         tile = now
         reached = max(reached, now)
-        if settings.stop_at_penultimate and reached >= env.road.n_tiles - 2:
+        if settings.stop_at_penultimate and reached >= env.road.penultimate_tile:
             break
     d_ref = float(np.hypot(*(env.road.centres[-1] - env.road.centres[0])))
     ratio = math.hypot(x - x0, y - y0) / d_ref

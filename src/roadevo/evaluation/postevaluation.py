@@ -261,7 +261,7 @@ def evaluate_genomes(genomes: np.ndarray, trials: list, settings: TrialSettings,
 
 def penultimate_tiles(trials: list) -> np.ndarray:
     """Each trial's penultimate tile index: reaching it is success (and stops the trial)."""
-    return np.array([t.road.n_tiles - 2 for t in trials])
+    return np.array([t.road.penultimate_tile for t in trials])
 
 
 def traced_trials(genome: np.ndarray, trials: list, settings: TrialSettings, camera: Camera = Camera(),

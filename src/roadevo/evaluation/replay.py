@@ -59,7 +59,7 @@ def replay_environment(genome: np.ndarray, environment: Environment, settings: T
         "tiles_reached": int(res.tiles_reached[0, 0]),
         "last_tile": int(res.last_tile[0, 0]),
         "n_tiles": road.n_tiles,
-        "reached_penultimate": bool(res.tiles_reached[0, 0] >= road.n_tiles - 2),
+        "reached_penultimate": bool(res.tiles_reached[0, 0] >= road.penultimate_tile),
         "distance_ratio": float(res.distance_ratio[0, 0]),
         "wheel_term_mean": float(res.wheel_sum[0, 0] / f.normaliser_steps),
         "distance_term": float(f.distance_reward * res.distance_ratio[0, 0]),

@@ -86,7 +86,7 @@ def test1_traces(agent: Agent, progress: bool = False) -> tuple[list[Shape], lis
         n = res.steps[0]
         traces.append([res.trace[0, e, : n[e]] for e in range(len(envs))])
         outcomes.append([{"steps": int(n[e]), "left_road": bool(res.left_road[0, e]),
-                          "success": bool(res.tiles_reached[0, e] >= shape.road.n_tiles - 2),
+                          "success": bool(res.tiles_reached[0, e] >= shape.road.penultimate_tile),
                           "tiles_reached": int(res.tiles_reached[0, e])} for e in range(len(envs))])
         del engine, res
     return shapes, traces, outcomes

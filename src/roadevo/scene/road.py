@@ -30,6 +30,9 @@ stores), or 'absolute', each tile's heading the draw itself, off the first tile'
 that wanders about a straight line, as "pointing up to 20° from the centre line" reads)."""
 DEFAULT_TILE_ANGLES = TILE_ANGLE_READINGS[0]
 """READING.md's reading, the package default (``environments.tile_angles``)."""
+GOAL_TILES_FROM_END = 2
+"""A road's goal is its penultimate tile, index ``n_tiles - 2``: reaching it is a
+post-evaluation trial's success and ends the trial (the paper's "penultimate tile")."""
 
 
 @dataclass(frozen=True)
@@ -51,6 +54,11 @@ class Road:
     @property
     def n_tiles(self) -> int:
         return int(self.centres.shape[0])
+
+    @property
+    def penultimate_tile(self) -> int:
+        """The goal tile's index (:data:`GOAL_TILES_FROM_END`): reaching it is post-evaluation's success."""
+        return self.n_tiles - GOAL_TILES_FROM_END
 
     def length(self) -> float:
         """Length of the polyline through the tile centres, in metres."""

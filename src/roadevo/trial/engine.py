@@ -31,7 +31,7 @@ from roadevo.controller.ctrnn import (
     W_REVERSAL_START, GeneRanges, decode_batch, genome_length,
 )
 from roadevo.robot.kinematics import RobotParams, differential_drive_jit
-from roadevo.scene.road import ON_ROAD_RADIUS_M, Road
+from roadevo.scene.road import GOAL_TILES_FROM_END, ON_ROAD_RADIUS_M, Road
 from roadevo.scene.scenes import Scene
 from roadevo.scene.world_map import MapBuffer
 from roadevo.trial.fitness import NONFINITE_TRIAL_FITNESS, FitnessParams, trial_fitness_jit, wheel_term_jit
@@ -261,7 +261,7 @@ def run_trial(p, e, envs, trial, maps, tables, result, trace):
     reversed_ = trial.reversal and _reverses(p, f_hid)
     x0, y0 = x, y
     radius2 = trial.radius * trial.radius
-    penultimate = centres.shape[0] - 2
+    penultimate = centres.shape[0] - GOAL_TILES_FROM_END
     gain = p[GAIN]
     wheel_sum = 0.0
     steps = 0
