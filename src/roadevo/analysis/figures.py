@@ -16,7 +16,7 @@ from matplotlib.figure import Figure
 
 from roadevo.analysis.style import CHANNEL_COLOURS
 from roadevo.analysis.tables import FIGURE4_FACTORS
-from roadevo.camera.colour_space import DEFAULT_COLOUR_SPACE
+from roadevo.camera.colour_space import CAMERA_COLOUR_SPACE, DEFAULT_COLOUR_SPACE
 from roadevo.errors import OutputError
 
 FACTOR_TITLES = {"scene": "colour scene", "road": "road shape", "heading": "start heading"}
@@ -109,7 +109,7 @@ def colour_over_time_figure(label: str, strategies: list, path: str | Path, step
     """Each camera channel's weight over time in each colour scene (α, β, γ in RGB; their share
     of the mix in another ``colour_space``), averaged over that scene's trials still running
     (``roadevo.evaluation.perception.SceneStrategy``), with each scene's noise channel marked."""
-    rgb = colour_space == DEFAULT_COLOUR_SPACE
+    rgb = colour_space == CAMERA_COLOUR_SPACE
     names = CHANNEL_NAMES if rgb else SHARE_NAMES
     fig = Figure(figsize=(4.0 * len(strategies), 3.4), layout="constrained")
     axes = np.atleast_1d(fig.subplots(1, len(strategies), sharey=True))

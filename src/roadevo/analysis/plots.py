@@ -24,7 +24,7 @@ import numpy as np
 
 from roadevo.analysis.style import CHANNEL_COLOURS, SCENE_COLOURS
 from roadevo.analysis.topdown import tile_outline
-from roadevo.camera.colour_space import COMPONENT_NAMES, DEFAULT_COLOUR_SPACE
+from roadevo.camera.colour_space import CAMERA_COLOUR_SPACE, COMPONENT_NAMES
 from roadevo.errors import OutputError, RunDirError
 from roadevo.evaluation import postevaluation as pe
 from roadevo.evaluation.agents import Agent, load_agent, run_label
@@ -109,7 +109,7 @@ def colour_weights_figure(agent: Agent, path: str | Path, road_seed: int = 0, he
     from matplotlib.figure import Figure
 
     road, settings, trials = colour_weight_trials(agent, road_seed, heading_deg, steps, noise_seed, scenes)
-    rgb = settings.colour_space == DEFAULT_COLOUR_SPACE  # else α, β, γ weight another space's components, not the channels
+    rgb = settings.colour_space == CAMERA_COLOUR_SPACE  # else α, β, γ weight another space's components, not the channels
     fig = Figure(figsize=(4.2 * len(scenes) + 3.2, 3.8), layout="constrained")
     axes = fig.subplots(1, len(scenes) + 1, gridspec_kw={"width_ratios": [4.2] * len(scenes) + [3.2]})
     means = []

@@ -31,7 +31,11 @@ COLOUR_SPACES: dict[str, tuple[tuple[tuple[float, float, float], ...], tuple[flo
 """name: (M, offset) with components = M · (R, G, B) + offset, rows in component order."""
 COMPONENT_NAMES = {"rgb": ("R", "G", "B"), "ycbcr": ("Y", "Cb", "Cr"), "opponent": ("RG", "YB", "I")}
 """The three components of each space, in the order α, β, γ weight them."""
-DEFAULT_COLOUR_SPACE = "rgb"
+CAMERA_COLOUR_SPACE = "rgb"
+"""The camera's own channels: the one space whose components need no transform, and in which
+α, β, γ weight the camera channels themselves (every other space is a mix of them)."""
+DEFAULT_COLOUR_SPACE = CAMERA_COLOUR_SPACE
+"""The paper's: the controller mixes the camera's R, G, B (``trial.colour_space``)."""
 
 
 def colour_space_map(name: str) -> tuple[np.ndarray, np.ndarray]:

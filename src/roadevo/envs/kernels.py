@@ -26,7 +26,7 @@ import numpy as np
 
 from roadevo._jit import njit_parallel, njit_serial
 from roadevo._random import noise_channel_value_jit, uniform_at
-from roadevo.camera.colour_space import DEFAULT_COLOUR_SPACE, colour_space_map
+from roadevo.camera.colour_space import CAMERA_COLOUR_SPACE, DEFAULT_COLOUR_SPACE, colour_space_map
 from roadevo.camera.sensor import SensorTables, sense_one
 from roadevo.envs.worlds import WorldTables
 from roadevo.robot.kinematics import RobotParams, differential_drive_jit
@@ -213,7 +213,7 @@ class RobotBatch:
         matrix, offset = colour_space_map(colour_space)  # an unknown space is refused here
         step = StepScalars(mode=PERCEPTIONS[perception],
                            **scalar_values(robot, fitness, self.on_road_radius_m, self.noise_amplitude, self.max_steps),
-                           colour_transform=colour_space != DEFAULT_COLOUR_SPACE, colour_matrix=matrix, colour_offset=offset)
+                           colour_transform=colour_space != CAMERA_COLOUR_SPACE, colour_matrix=matrix, colour_offset=offset)
         self._step = tuple(step)
 
     def place(self, i, world: int, start_x: float, start_y: float, heading: float, noise_seed: int) -> None:

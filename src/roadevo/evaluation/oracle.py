@@ -12,7 +12,7 @@ import math
 import numpy as np
 
 from roadevo._random import noise_channel_value, uniform_at_numpy
-from roadevo.camera.colour_space import DEFAULT_COLOUR_SPACE, to_components
+from roadevo.camera.colour_space import CAMERA_COLOUR_SPACE, to_components
 from roadevo.camera.sensor import sense_numpy
 from roadevo.controller.ctrnn import (N_HIDDEN, N_INPUTS, REVERSAL_THRESHOLD, decode, euler_step, motor_and_colour, outputs,
                                      reversal_rate)
@@ -48,7 +48,7 @@ def oracle_trial(genome: np.ndarray, env: Environment, settings: TrialSettings =
         if env.scene.noise_channel >= 0:
             raw[:, env.scene.noise_channel] = noise_channel_value(uniform_at_numpy(env.noise_seed, t * N_INPUTS + np.arange(N_INPUTS)),
                                                                  settings.noise_amplitude)
-        if settings.colour_space != DEFAULT_COLOUR_SPACE:
+        if settings.colour_space != CAMERA_COLOUR_SPACE:
             raw = to_components(raw, settings.colour_space)
         mixed = raw @ np.array([alpha, beta, gamma])
         if reversed_:

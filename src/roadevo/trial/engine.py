@@ -23,7 +23,7 @@ import numpy as np
 from roadevo._jit import njit_parallel, njit_serial
 from roadevo._random import noise_channel_value_jit, uniform_at
 from roadevo.camera.camera import Camera
-from roadevo.camera.colour_space import DEFAULT_COLOUR_SPACE, colour_space_map
+from roadevo.camera.colour_space import CAMERA_COLOUR_SPACE, DEFAULT_COLOUR_SPACE, colour_space_map
 from roadevo.camera.sensor import PRESETS, FastSensor, build_sensor_maps, sense_one
 from roadevo.controller.ctrnn import (
     BIAS_HIDDEN_START, BIAS_INPUT, BIAS_OUTPUT, GAIN, LEFT_MINUS, LEFT_PLUS, N_HIDDEN, N_INPUTS, N_OUTPUTS, OUT_ALPHA,
@@ -142,7 +142,7 @@ def trial_scalars(s: TrialSettings, max_steps: int) -> TrialScalars:
     matrix, offset = colour_space_map(s.colour_space)
     return TrialScalars(**scalar_values(s.robot, s.fitness, s.on_road_radius_m, s.noise_amplitude, max_steps),
                         perception=PERCEPTION_MODES[s.perception], stop_at_penultimate=bool(s.stop_at_penultimate),
-                        reversal=bool(s.reversal_neuron), colour_transform=s.colour_space != DEFAULT_COLOUR_SPACE,
+                        reversal=bool(s.reversal_neuron), colour_transform=s.colour_space != CAMERA_COLOUR_SPACE,
                         colour_matrix=matrix, colour_offset=offset)
 
 
