@@ -90,6 +90,7 @@ def test_render_and_step_before_reset_say_to_reset():
     (dict(textures=("sand",)), "textures must be"), (dict(max_steps=0), "max_steps \\(an episode length\\)"),
     (dict(scene_contrast=1.5), "scene contrast 1.5: expected H - L in \\[0, 1\\]"),
     (dict(colour_space="hsv"), "unknown colour space 'hsv'"),
+    (dict(reversal=True), "reversal needs perception 'dynamic'"), (dict(perception="dynamic", reversal=1), "reversal must be True or False"),
 ])
 def test_bad_arguments_are_named(kwargs, match):
     from roadevo.envs.gymnasium_env import RoadFollowingEnv
@@ -150,3 +151,40 @@ def test_other_colour_spaces_observe_the_components_of_the_noisy_rgb_grid(space)
     assert not np.allclose(to_components(raw_obs, space), raw_obs)  # the space changes what is seen
     check_env(RoadFollowingEnv(max_steps=10, colour_space=space), skip_render_check=True)
     assert RoadFollowingVectorEnv(2, colour_space=space, roads=1).reset(seed=0)[0].shape == (2, 25, 3)
+
+
+def test_the_reversal_output_reverses_the_mix_as_the_engines_reversal_neuron_does():
+    """Drive the environment with what a network with the reversal neuron did in the engine
+    (its wheels, then the next step's weights and reversal): every observation is the engine's
+    next sensor values (mixed, and 1 - v while reversed), and the return its trial fitness."""
+    from gymnasium.utils.env_checker import check_env
+
+    from roadevo.envs.gymnasium_env import RoadFollowingEnv
+    from roadevo.trial.engine import TRACE_ALPHA, TRACE_GAMMA, TRACE_REVERSED, TRACE_S_LEFT, TRACE_S_RIGHT, TRACE_SENSOR, TrialSettings
+
+    road = random_road(np.random.default_rng(8), 20, 20.0, "left")
+    engine = TrialEngine([Environment(colour_scene(2), road, road.headings[0] + math.radians(5.0), 77)], TrialSettings(reversal_neuron=True))
+    genomes = np.random.default_rng(0).uniform(0.0, 1.0, (256, 249))
+    res = engine.run(genomes, trace=True)
+    steps = res.steps[:, 0].astype(int)
+    reversed_share = np.array([res.trace[k, 0, 1:n, TRACE_REVERSED].mean() for k, n in enumerate(steps)])
+    toggling = np.flatnonzero((steps >= 100) & (reversed_share > 0.2) & (reversed_share < 0.8))
+    assert toggling.size  # a seeded network whose reversal neuron switches on and off along a long trial
+    k = int(toggling[0])
+    n, trace = int(steps[k]), res.trace[k, 0]
+
+    env = RoadFollowingEnv(perception="dynamic", reversal=True)
+    assert env.action_space.shape == (6,)
+    env.reset(seed=1, options={"scene": 2, "road": road, "heading_deg": 5.0, "noise_seed": 77})
+    total = 0.0
+    for t in range(n):
+        nxt = trace[min(t + 1, n - 1)]
+        action = [*(trace[t, [TRACE_S_LEFT, TRACE_S_RIGHT]] / 300.0), *nxt[TRACE_ALPHA : TRACE_GAMMA + 1], nxt[TRACE_REVERSED]]
+        obs, reward, terminated, truncated, info = env.step(action)
+        total += reward
+        if t + 1 < n:
+            np.testing.assert_allclose(obs, trace[t + 1, TRACE_SENSOR:], rtol=0, atol=1e-12)
+            assert info["reversed"] == bool(trace[t + 1, TRACE_REVERSED])
+    assert terminated == bool(res.left_road[k, 0]) and truncated == (not terminated)
+    assert math.isclose(total, res.fitness[k, 0], rel_tol=1e-9)
+    check_env(RoadFollowingEnv(max_steps=10, perception="dynamic", reversal=True), skip_render_check=True)

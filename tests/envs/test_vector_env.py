@@ -26,11 +26,12 @@ def _policy(rng, n, size):
     return a.astype(np.float32)
 
 
-@pytest.mark.parametrize("perception, scene", [("rgb", (1, 3)), ("dynamic", 2), ("grey", (2, 3))])
-def test_vector_env_equals_single_envs_with_the_same_seeds(short_roads, perception, scene):
+@pytest.mark.parametrize("perception, scene, reversal", [("rgb", (1, 3), False), ("dynamic", 2, False), ("grey", (2, 3), False),
+                                                       ("dynamic", (1, 3), True)])
+def test_vector_env_equals_single_envs_with_the_same_seeds(short_roads, perception, scene, reversal):
     """Same seeds, same actions: the vector env's observations, rewards, ends and infos are
     bit for bit those of Gymnasium's SyncVectorEnv over single environments, autoresets included."""
-    n, kwargs = 3, dict(scene=scene, roads=short_roads, perception=perception, max_steps=22)
+    n, kwargs = 3, dict(scene=scene, roads=short_roads, perception=perception, max_steps=22, reversal=reversal)
     vec = RoadFollowingVectorEnv(n, **kwargs)
     sync = gym.vector.SyncVectorEnv([lambda: RoadFollowingEnv(**kwargs) for _ in range(n)])
     obs_v, info_v = vec.reset(seed=11)
@@ -44,7 +45,7 @@ def test_vector_env_equals_single_envs_with_the_same_seeds(short_roads, percepti
         out_s = sync.step(actions)
         for a, b in zip(out_v[:4], out_s[:4]):
             assert np.array_equal(a, b)
-        for key in ("tile", "steps", "left_road", "road", "scene"):
+        for key in ("tile", "steps", "left_road", "road", "scene", "reversed"):
             assert np.array_equal(out_v[4][key], out_s[4][key]), key
         assert np.array_equal(out_v[4]["pose"], np.stack(out_s[4]["pose"]))
         ends["terminated"] += int(out_v[2].sum())

@@ -17,7 +17,7 @@ import math
 import numpy as np
 
 from roadevo.camera.camera import Camera
-from roadevo.envs.kernels import ACTION_SIZE, OBSERVE, PERCEPTIONS, STEP, STATE_COLUMNS, RobotBatch
+from roadevo.envs.kernels import OBSERVE, PERCEPTIONS, STEP, STATE_COLUMNS, RobotBatch, action_size, check_reversal
 from roadevo.envs.worlds import EVOLUTION_ENVIRONMENTS, Episode, Worlds, draw_episode, prepare_worlds, resolve_roads, resolve_scenes
 from roadevo.errors import OptionalDependencyError
 from roadevo.robot.kinematics import RobotParams
@@ -47,10 +47,11 @@ def observation_space(perception: str, camera: Camera) -> spaces.Box:
     return spaces.Box(0.0, 1.0, (cells, 3) if perception == "rgb" else (cells,), np.float64)
 
 
-def action_space(perception: str) -> spaces.Box:
-    """One robot's action space: (M_L, M_R) in [-1, 1], and for 'dynamic' three colour weights in [0, 1]."""
-    n = ACTION_SIZE[perception]
-    low = np.array([-1.0, -1.0, 0.0, 0.0, 0.0][:n], np.float32)
+def action_space(perception: str, reversal: bool = False) -> spaces.Box:
+    """One robot's action space: (M_L, M_R) in [-1, 1], for 'dynamic' three colour weights in
+    [0, 1], and with ``reversal`` the reversal output in [0, 1]."""
+    n = action_size(perception, reversal)
+    low = np.array([-1.0, -1.0, 0.0, 0.0, 0.0, 0.0][:n], np.float32)
     return spaces.Box(low, np.ones(n, np.float32), (n,), np.float32)
 
 
@@ -95,6 +96,10 @@ class RoadFollowingEnv(gym.Env):
     turns at M · S_max (S_max = 300 mm/s), each step lasting 0.2 s. Values outside the box
     are clipped. With ``perception="dynamic"`` the action is ``Box([-1, -1, 0, 0, 0], 1, (5,))``:
     the wheels, then the weights of R, G and B in the next observations (normalised to sum 1).
+    With ``reversal=True`` as well, ``Box([-1, -1, 0, 0, 0, 0], 1, (6,))``: a sixth component,
+    the reversal output, reverses the next observations (each value v seen as 1 − v) while it
+    is above 0.5 (``roadevo.controller.ctrnn.REVERSAL_THRESHOLD``), as the engine's reversal
+    neuron does (``trial.reversal_neuron``, the paper's proposal for Test II's textures).
 
     ## Observation Space
 
@@ -159,6 +164,8 @@ class RoadFollowingEnv(gym.Env):
     - ``colour_space``: ``"rgb"`` (the camera's channels, the paper's), ``"ycbcr"`` or
       ``"opponent"``: the components the observation holds (``roadevo.camera.colour_space``;
       as the engine's ``trial.colour_space``), each the camera's noisy R, G, B mapped into [0, 1].
+    - ``reversal``: with ``perception="dynamic"``, the reversal output as a sixth action
+      component (see Action Space; default False, the paper's network).
     - ``render_mode``: None or ``"rgb_array"`` (the reference renderer's 250 × 200 camera image).
     - ``robot``, ``fitness``, ``camera``: :class:`~roadevo.robot.kinematics.RobotParams`,
       :class:`~roadevo.trial.fitness.FitnessParams`, :class:`~roadevo.camera.camera.Camera`.
@@ -167,6 +174,8 @@ class RoadFollowingEnv(gym.Env):
 
     - v0: first registered version: road pool, scene / texture / perception options, the
       native vector environment (:class:`roadevo.envs.vector_env.RoadFollowingVectorEnv`).
+      Options added since: ``scene_contrast`` (its default follows evolution's), and
+      ``colour_space`` and ``reversal``, whose defaults (RGB, off) keep the v0 task.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": RENDER_FPS}
@@ -176,10 +185,12 @@ class RoadFollowingEnv(gym.Env):
                  scene_contrast: float = EVOLUTION_ENVIRONMENTS.scene_contrast, roads=ROAD_POOL, road_seed: int = 0,
                  perception: str = "rgb", sensor_preset: str = "standard", max_steps: int | None = None,
                  robot: RobotParams = RobotParams(), fitness: FitnessParams = FitnessParams(), camera: Camera = Camera(),
-                 noise_amplitude: float = TrialSettings().noise_amplitude, colour_space: str = TrialSettings().colour_space):
+                 noise_amplitude: float = TrialSettings().noise_amplitude, colour_space: str = TrialSettings().colour_space,
+                 reversal: bool = False):
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         check_perception(perception)
+        check_reversal(perception, reversal)
         self.render_mode = render_mode
         self.scene_keys, self.scenes = resolve_scenes(scene, textures, texture_seed, scene_contrast)
         self.roads = resolve_roads(roads, road_seed)
@@ -187,10 +198,11 @@ class RoadFollowingEnv(gym.Env):
         self.max_steps = effective_max_steps(max_steps=max_steps)
         self.robot, self.fitness, self.camera = robot, fitness, camera
         self.observation_space = observation_space(perception, camera)
-        self.action_space = action_space(perception)
+        self.reversal = bool(reversal)
+        self.action_space = action_space(perception, self.reversal)
         self.noise_amplitude = float(noise_amplitude)
         self._batch = RobotBatch(1, camera.grid * camera.grid, perception, self.max_steps, robot, fitness,
-                                 noise_amplitude=self.noise_amplitude, colour_space=colour_space)
+                                 noise_amplitude=self.noise_amplitude, colour_space=colour_space, reversal=self.reversal)
         self._worlds_cache: dict[tuple[int, int], Worlds] = {}
         self._custom: tuple[Road, Worlds] | None = None
         self._worlds: Worlds | None = None
@@ -235,7 +247,7 @@ class RoadFollowingEnv(gym.Env):
     def _info(self) -> dict:
         s = dict(zip(STATE_COLUMNS, self._batch.state[0]))
         return {"scene": self._scene.name, "road": self._road_index, "tile": int(s["tile"]), "steps": int(s["steps"]),
-                "left_road": self._left_road, "pose": np.array([s["x"], s["y"], s["heading"]])}
+                "left_road": self._left_road, "pose": np.array([s["x"], s["y"], s["heading"]]), "reversed": bool(s["reversed"])}
 
     def render(self):
         if self._worlds is None:

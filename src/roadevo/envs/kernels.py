@@ -6,7 +6,8 @@ A step is the engine's own pieces without the CTRNN: clip the action → wheel s
 g (equation 6) → differential drive → on-road test → reward, then the observation:
 fast sensor (:func:`roadevo.camera.sensor.sense_one`) → noise channel (the engine's
 counter formula and amplitude) → clip to [0, 1] → the colour space's components (when not
-RGB; the engine's transform) → the perception's view of it. The rewards sum to the
+RGB; the engine's transform) → the perception's view of it (with the reversal option,
+1 − v while the agent's reversal output is above the reversal neuron's threshold). The rewards sum to the
 engine's trial fitness f_e: each step g / T, and at the episode's end whatever makes the
 return equal f_e (equation 5: H · D_a / D_r, η and λ).
 
@@ -28,6 +29,7 @@ from roadevo._jit import njit_parallel, njit_serial
 from roadevo._random import noise_channel_value_jit, uniform_at
 from roadevo.camera.colour_space import CAMERA_COLOUR_SPACE, DEFAULT_COLOUR_SPACE, colour_space_map
 from roadevo.camera.sensor import SensorTables, sense_one
+from roadevo.controller.ctrnn import REVERSAL_THRESHOLD
 from roadevo.envs.worlds import WorldTables
 from roadevo.robot.kinematics import RobotParams, differential_drive_jit
 from roadevo.scene.world_map import WorldMaps
@@ -41,24 +43,40 @@ PERCEPTIONS = {"rgb": RGB, "grey": GREY, "dynamic": DYNAMIC}
 chosen by the agent: actions 2-4 are non-negative weights, normalised to sum 1 (1/3
 each if all are 0), applied from the observation after that step on (the paper's
 dynamic colour perception, with the agent in the CTRNN's place)."""
-ACTION_LEFT, ACTION_RIGHT, ACTION_ALPHA, ACTION_BETA, ACTION_GAMMA = range(5)
-"""Action components: (M_L, M_R), then for 'dynamic' the three colour weights."""
+ACTION_LEFT, ACTION_RIGHT, ACTION_ALPHA, ACTION_BETA, ACTION_GAMMA, ACTION_REVERSE = range(6)
+"""Action components: (M_L, M_R), then for 'dynamic' the three colour weights, then with the
+reversal option the reversal output (the paper's proposed reversal neuron, in the CTRNN's place)."""
 ACTION_SIZE = {"rgb": ACTION_RIGHT + 1, "grey": ACTION_RIGHT + 1, "dynamic": ACTION_GAMMA + 1}
-"""Action components per perception."""
+"""Action components per perception, without the reversal option."""
+
+
+def action_size(perception: str, reversal: bool = False) -> int:
+    """Action components of a perception, one more with the reversal option."""
+    return ACTION_SIZE[perception] + (1 if reversal else 0)
+
+
+def check_reversal(perception: str, reversal) -> None:
+    """The reversal option is a bool, and only for 'dynamic' (it reverses the mixed values, as
+    the engine's reversal neuron does, and is chosen with the weights at every step)."""
+    if not isinstance(reversal, (bool, np.bool_)):
+        raise ValueError(f"reversal must be True or False, got {reversal!r}")
+    if reversal and perception != "dynamic":
+        raise ValueError(f"reversal needs perception 'dynamic' (it reverses the mixed sensor values), got {perception!r}")
 
 SKIP, STEP, OBSERVE = 0, 1, 2
 """What the driver does with a robot: leave it as it is, take a step, or only observe
 (a robot just placed at the start of an episode: reward 0, no end)."""
 
 # columns of the float64 state of a robot (steps and tile are exact integers in a float64)
-X, Y, HEADING, STEPS, WHEEL_SUM, TILE, RETURNED, ALPHA, BETA, GAMMA = range(10)
-STATE_COLUMNS = ("x", "y", "heading", "steps", "wheel_sum", "tile", "returned", "alpha", "beta", "gamma")
+X, Y, HEADING, STEPS, WHEEL_SUM, TILE, RETURNED, ALPHA, BETA, GAMMA, REVERSED = range(11)
+STATE_COLUMNS = ("x", "y", "heading", "steps", "wheel_sum", "tile", "returned", "alpha", "beta", "gamma", "reversed")
 
 
-StepScalars = NamedTuple("StepScalars", [("mode", int), *SCALAR_FIELDS, ("colour_transform", bool),
+StepScalars = NamedTuple("StepScalars", [("mode", int), ("reversal", bool), *SCALAR_FIELDS, ("colour_transform", bool),
                                          ("colour_matrix", np.ndarray), ("colour_offset", np.ndarray)])
 StepScalars.__doc__ = """What every robot of one step call shares, as the kernels take it (by name): ``mode``
-(a value of ``PERCEPTIONS``), the engine's :data:`roadevo.trial.engine.SCALAR_FIELDS`, and the
+(a value of ``PERCEPTIONS``), ``reversal`` (the action's last component reverses the mixed
+values: 1 − v while it is above the reversal neuron's threshold), the engine's :data:`roadevo.trial.engine.SCALAR_FIELDS`, and the
 colour space as the engine takes it: ``colour_transform`` (not RGB), ``colour_matrix``, ``colour_offset``."""
 
 
@@ -125,6 +143,8 @@ def step_robot(action, what, s, w, noise_seed, step, worlds, maps, tables, raw, 
                 s[ALPHA] = 1.0 / 3.0
                 s[BETA] = 1.0 / 3.0
                 s[GAMMA] = 1.0 / 3.0
+            if step.reversal:
+                s[REVERSED] = 1.0 if action[ACTION_REVERSE] > REVERSAL_THRESHOLD else 0.0
     n_cells = raw.shape[0]
     sense_one(maps, tables, w, s[X], s[Y], s[HEADING], raw)
     if noise_channel >= 0:  # the engine's draws: counter = step × cells + cell
@@ -143,7 +163,8 @@ def step_robot(action, what, s, w, noise_seed, step, worlds, maps, tables, raw, 
             obs[3 * c + 1] = g
             obs[3 * c + 2] = b
         else:
-            obs[c] = s[ALPHA] * r + s[BETA] * g + s[GAMMA] * b
+            value = s[ALPHA] * r + s[BETA] * g + s[GAMMA] * b
+            obs[c] = 1.0 - value if s[REVERSED] != 0.0 else value
     return reward, terminated, truncated
 
 
@@ -193,9 +214,11 @@ class RobotBatch:
 
     def __init__(self, n: int, n_cells: int, perception: str = "rgb", max_steps: int = _TRIAL.max_steps, robot: RobotParams = RobotParams(),
                  fitness: FitnessParams = FitnessParams(), on_road_radius_m: float = _TRIAL.on_road_radius_m,
-                 noise_amplitude: float = _TRIAL.noise_amplitude, colour_space: str = DEFAULT_COLOUR_SPACE):
+                 noise_amplitude: float = _TRIAL.noise_amplitude, colour_space: str = DEFAULT_COLOUR_SPACE,
+                 reversal: bool = False):
         if perception not in PERCEPTIONS:
             raise ValueError(f"unknown perception {perception!r}: expected one of {', '.join(PERCEPTIONS)}")
+        check_reversal(perception, reversal)
         if not (isinstance(max_steps, (int, np.integer)) and max_steps >= 1):
             raise ValueError(f"max_steps must be an integer >= 1, got {max_steps!r}")
         self.n, self.perception, self.max_steps = int(n), perception, int(max_steps)
@@ -203,15 +226,16 @@ class RobotBatch:
             raise ValueError(f"noise_amplitude must be in [0, 1], got {noise_amplitude!r}")
         self.robot, self.fitness, self.on_road_radius_m = robot, fitness, float(on_road_radius_m)
         self.noise_amplitude = float(noise_amplitude)
-        self.action_size = ACTION_SIZE[perception]
+        self.reversal = bool(reversal)
+        self.action_size = action_size(perception, self.reversal)
         self.state = np.zeros((self.n, len(STATE_COLUMNS)))
-        self.state[:, ALPHA:] = 1.0 / 3.0
+        self.state[:, ALPHA : GAMMA + 1] = 1.0 / 3.0
         self.world = np.zeros(self.n, np.int64)
         self.noise_seed = np.zeros(self.n, np.uint64)
         self.obs = np.zeros((self.n, n_cells * 3 if perception == "rgb" else n_cells))
         self._no_action = np.zeros((self.n, self.action_size))
         matrix, offset = colour_space_map(colour_space)  # an unknown space is refused here
-        step = StepScalars(mode=PERCEPTIONS[perception],
+        step = StepScalars(mode=PERCEPTIONS[perception], reversal=self.reversal,
                            **scalar_values(robot, fitness, self.on_road_radius_m, self.noise_amplitude, self.max_steps),
                            colour_transform=colour_space != CAMERA_COLOUR_SPACE, colour_matrix=matrix, colour_offset=offset)
         self._step = tuple(step)
@@ -220,7 +244,7 @@ class RobotBatch:
         """Start robot(s) ``i`` on an episode: at (start_x, start_y, heading) in ``world``, no steps taken."""
         self.state[i] = 0.0
         self.state[i, X], self.state[i, Y], self.state[i, HEADING] = start_x, start_y, heading
-        self.state[i, ALPHA:] = 1.0 / 3.0
+        self.state[i, ALPHA : GAMMA + 1] = 1.0 / 3.0  # and not reversed
         self.world[i] = world
         self.noise_seed[i] = np.uint64(noise_seed)
 

@@ -21,7 +21,7 @@ import numpy as np
 from roadevo.camera.camera import Camera
 from roadevo.envs.gymnasium_env import (ROAD_POOL, RENDER_FPS, action_space, check_perception, effective_max_steps,
                                         episode_start, observation_space, render_camera)
-from roadevo.envs.kernels import OBSERVE, SKIP, STEP, STEPS, TILE, RobotBatch
+from roadevo.envs.kernels import OBSERVE, REVERSED, SKIP, STEP, STEPS, TILE, RobotBatch, check_reversal
 from roadevo.envs.worlds import EVOLUTION_ENVIRONMENTS, draw_episode, prepare_worlds, resolve_roads, resolve_scenes
 from roadevo.robot.kinematics import RobotParams
 from roadevo.scene.road import Road
@@ -41,7 +41,7 @@ class RoadFollowingVectorEnv(VectorEnv):
     rewards, episodes and options as documented there), plus ``num_envs`` and
     ``max_episode_steps`` (which ``gymnasium.make_vec`` passes from the registration: the
     episode length is the smaller of it and ``max_steps``). Observations (num_envs, 25, 3)
-    (or (num_envs, 25)), actions (num_envs, 2) (or (num_envs, 5)). ``reset`` takes a seed
+    (or (num_envs, 25)), actions (num_envs, 2) (or (num_envs, 5), or (num_envs, 6) with ``reversal``). ``reset`` takes a seed
     (an int: sub-environment i gets seed + i; a list: one per sub-environment) and the
     single environment's options, where ``"road"`` must be an index into the pool (the
     roads, and so the world maps, are fixed at construction), plus Gymnasium's
@@ -57,12 +57,13 @@ class RoadFollowingVectorEnv(VectorEnv):
                  perception: str = "rgb", sensor_preset: str = "standard", max_steps: int | None = None,
                  max_episode_steps: int | None = None, robot: RobotParams = RobotParams(), fitness: FitnessParams = FitnessParams(),
                  camera: Camera = Camera(), noise_amplitude: float = TrialSettings().noise_amplitude,
-                 colour_space: str = TrialSettings().colour_space):
+                 colour_space: str = TrialSettings().colour_space, reversal: bool = False):
         if not (isinstance(num_envs, (int, np.integer)) and num_envs >= 1):
             raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         check_perception(perception)
+        check_reversal(perception, reversal)
         self.num_envs = int(num_envs)
         self.render_mode = render_mode
         self.scene_keys, self.scenes = resolve_scenes(scene, textures, texture_seed, scene_contrast)
@@ -70,14 +71,15 @@ class RoadFollowingVectorEnv(VectorEnv):
         self.perception, self.sensor_preset, self.camera = perception, sensor_preset, camera
         self.max_steps = effective_max_steps(max_steps=max_steps, max_episode_steps=max_episode_steps)
         self.single_observation_space = observation_space(perception, camera)
-        self.single_action_space = action_space(perception)
+        self.reversal = bool(reversal)
+        self.single_action_space = action_space(perception, self.reversal)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         # world w = scene index × pool size + road index: every map of the pool, built once
         self._worlds = prepare_worlds([(s, r) for s in self.scenes for r in self.roads], camera, sensor_preset)
         self.noise_amplitude = float(noise_amplitude)
         self._batch = RobotBatch(self.num_envs, camera.grid * camera.grid, perception, self.max_steps, robot, fitness,
-                                 noise_amplitude=self.noise_amplitude, colour_space=colour_space)
+                                 noise_amplitude=self.noise_amplitude, colour_space=colour_space, reversal=self.reversal)
         self._rngs: list[np.random.Generator | None] = [None] * self.num_envs
         self._episode_scene = np.zeros(self.num_envs, np.int64)
         self._episode_road = np.zeros(self.num_envs, np.int64)
@@ -145,7 +147,8 @@ class RoadFollowingVectorEnv(VectorEnv):
         s = self._batch.state
         names = np.array([sc.name for sc in self.scenes], dtype=object)
         info = {"scene": names[self._episode_scene], "road": self._episode_road.copy(), "tile": s[:, TILE].astype(np.int64),
-                "steps": s[:, STEPS].astype(np.int64), "left_road": self._left_road.copy(), "pose": s[:, :3].copy()}
+                "steps": s[:, STEPS].astype(np.int64), "left_road": self._left_road.copy(), "pose": s[:, :3].copy(),
+                "reversed": s[:, REVERSED] != 0.0}
         return {**info, **{f"_{k}": np.ones(self.num_envs, np.bool_) for k in info}}
 
     def render(self):
