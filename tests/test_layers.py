@@ -8,7 +8,7 @@ from pathlib import Path
 SRC = Path(__file__).resolve().parents[1] / "src"
 
 LAYERS = (
-    ("roadevo.errors", "roadevo._jit", "roadevo._random", "roadevo.controller"),
+    ("roadevo.errors", "roadevo._jit", "roadevo._random", "roadevo.provenance", "roadevo.controller"),
     ("roadevo.scene", "roadevo.robot", "roadevo.camera"),
     ("roadevo.trial",),
     ("roadevo.optim",),

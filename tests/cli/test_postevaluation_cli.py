@@ -107,6 +107,7 @@ def test_test1_writes_trials_table2_and_figure4(test1_out):
     assert settings["test"] == "I" and settings["trials_per_agent"] == 225 and settings["sensor_preset"] is None
     assert isinstance(settings["seconds"], float) and settings["seconds"] > 0
     assert sorted(a["label"] for a in settings["agents"]) == ["3-0", "3-1"] and settings["top"] == 2
+    assert settings["machine"]["cpu_vendor"] and settings["machine"]["roadevo"] == settings["roadevo_version"]
 
 
 def test_test1_of_one_agent_gives_its_trials_as_in_the_runs_test(tiny_run, test1_out, tmp_path):

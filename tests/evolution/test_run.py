@@ -379,3 +379,36 @@ def test_a_run_in_another_colour_space_evolves_and_its_perception_is_measured_in
     strategies = colour_strategy(load_agent(tmp_path / "ycbcr", 5), trials)
     assert all(np.isclose(sum(s.channel_weights), 1.0) and s.noise_weight == s.channel_weights[s.noise_channel]
                for s in strategies)
+
+
+def test_each_session_that_evolves_a_run_records_its_machine(tmp_path, capsys):
+    """provenance.json: one entry per session that adds generations (start, extension, the
+    extension of an archived run after its re-evolution), none for a resume with nothing to do;
+    an unreadable file is kept aside and a new one begun, without stopping the run."""
+    import llvmlite.binding
+    import numba
+
+    import roadevo
+    from roadevo.evolution.rundir import read_provenance
+
+    run = tmp_path / "r"
+    evolve(config_from_dict({**SMALL, "generations": 3}), run)
+    (first,) = read_provenance(run)
+    assert first["from_generation"] == 0 and first["roadevo"] == roadevo.__version__ and first["numba"] == numba.__version__
+    assert first["llvm_cpu"] == llvmlite.binding.get_host_cpu_name() and first["cpu_vendor"] and first["started_utc"].endswith("+00:00")
+    evolve(None, run, resume=True)
+    assert len(read_provenance(run)) == 1  # finished: this session evolved nothing
+    evolve(None, run, resume=True, generations=5)
+    assert [s["from_generation"] for s in read_provenance(run)] == [0, 3]
+    for name in ("checkpoint.npz", "checkpoint.prev.npz"):
+        (run / name).unlink()
+    evolve(None, run, resume=True, generations=6)  # archived: re-evolved to generation 5, then one new one
+    assert [s["from_generation"] for s in read_provenance(run)] == [0, 3, 5]
+
+    (run / "provenance.json").write_text("{not json")
+    evolve(None, run, resume=True, generations=7)
+    assert [s["from_generation"] for s in read_provenance(run)] == [6]
+    assert (run / "provenance.damaged.json").read_text() == "{not json"
+    assert "provenance.json: not a provenance file" in capsys.readouterr().err
+    evolve(config_from_dict({**SMALL, "generations": 7}), tmp_path / "straight")
+    assert deterministic_columns(run) == deterministic_columns(tmp_path / "straight")  # the record changed nothing

@@ -13,6 +13,7 @@ from roadevo import __version__
 from roadevo.analysis import figures, tables
 from roadevo.errors import OutputError
 from roadevo.evaluation.agents import Agent
+from roadevo.provenance import machine_record
 from roadevo.evaluation.postevaluation import (TEST1_COLUMNS, TEST2_COLUMNS, TEST2_ROADS, TEST2_SENSOR_PRESET, check_unique_labels,
                                                evaluate_agents, parse_agent_spec, select_test1_agents, suite_tile_angles,
                                                test1_suite, test2_suite, trial_rows)
@@ -29,12 +30,13 @@ POSTEVALUATION_JSON = "postevaluation.json"
 def write_settings(out: Path, test: str, agents: list[Agent], n_trials: int, sensor_preset: str | None, seconds: float,
                    **extra) -> Path:
     """``postevaluation.json`` beside a test's results: what made them (version, agents, trials,
-    sensor preset: a name, or null for each run's own; the ``extra`` settings likewise) and the
-    wall-clock ``seconds`` the test took (on a shared machine: its cost there, not a speed)."""
+    sensor preset: a name, or null for each run's own; the ``extra`` settings likewise), the
+    wall-clock ``seconds`` the test took (on a shared machine: its cost there, not a speed) and
+    the ``machine`` that ran it (:func:`roadevo.provenance.machine_record`)."""
     info = {"test": test, "roadevo_version": __version__, "trials_per_agent": n_trials, "sensor_preset": sensor_preset,
             "seconds": round(seconds, 2),
             "agents": [{"label": a.label, "run": str(a.run_dir) if a.run_dir is not None else None, "generation": a.generation} for a in agents],
-            **extra}
+            **extra, "machine": machine_record()}
     path = out / POSTEVALUATION_JSON
     path.write_text(json.dumps(info, indent=1) + "\n")
     return path

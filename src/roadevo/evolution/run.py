@@ -23,7 +23,8 @@ import numpy as np
 from roadevo.config import ExperimentConfig, config_to_toml, load_config
 from roadevo.errors import RunDirError
 from roadevo.evolution.rundir import (BEST_GENOMES_FILE, CHECKPOINT_FILE, CONFIG_FILE, GENERATIONS_FILE, RunState,
-                                      archived_state, atomic_write_bytes, has_checkpoint, load_checkpoint, read_generations, require_run_dir, save_checkpoint)
+                                      archived_state, atomic_write_bytes, has_checkpoint, load_checkpoint, read_generations, record_session,
+                                      require_run_dir, save_checkpoint)
 from roadevo.optim import Optimizer, get_optimizer
 from roadevo.optim.ga_operators import rank
 from roadevo.optim.restarts import restart_due
@@ -179,6 +180,8 @@ def evolve(cfg: ExperimentConfig | None, out: str | Path, resume: bool = False, 
     last_save = time.monotonic()
     scene_ids = list(cfg.environments.scenes)
     map_buffer = MapBuffer()  # one generation's maps at a time: each build reuses the last one's memory
+    first_new = max(state.next_generation, replayed)  # this session's first generation beyond the records
+    session_recorded = False
     while state.next_generation < cfg.generations:
         g = state.next_generation
         t0 = time.perf_counter()
@@ -218,6 +221,9 @@ def evolve(cfg: ExperimentConfig | None, out: str | Path, resume: bool = False, 
         elif done or state.next_generation == replayed or time.monotonic() - last_save >= cfg.run.checkpoint_seconds:
             if state.next_generation == replayed:
                 atomic_write_bytes(out / CONFIG_FILE, config_to_toml(cfg).encode())
+            if not session_recorded:  # with this session's first save: the directory now holds its work
+                record_session(out, first_new)
+                session_recorded = True
             save_checkpoint(out, cfg, state)
             last_save = time.monotonic()
         if on_generation:

@@ -2,7 +2,8 @@
 
 A run directory holds ``config.toml`` (the resolved config, written when the run starts),
 ``generations.csv`` (one record per generation), ``best_genomes.npy`` (the best genome of each
-generation) and ``checkpoint.npz`` (with the one before it, ``checkpoint.prev.npz``). A run
+generation), ``checkpoint.npz`` (with the one before it, ``checkpoint.prev.npz``) and
+``provenance.json`` (the machine and libraries of each session that evolved it). A run
 kept small for the repository may hold ``best_genomes.kept.npz`` instead of
 ``best_genomes.npy``: the best genomes of chosen generations only (:func:`keep_best_genomes`),
 since its config.toml evolves all of them again, bit for bit. This
@@ -13,8 +14,10 @@ everything that reads runs use them from here.
 from __future__ import annotations
 
 import csv
+import datetime
 import hashlib
 import io
+import json
 import os
 import sys
 import zipfile
@@ -40,6 +43,11 @@ CHECKPOINT_PREV_FILE = "checkpoint.prev.npz"
 """The checkpoint before the latest: a damaged latest one falls back to it."""
 CHECKPOINT_DAMAGED_FILE = "checkpoint.damaged.npz"
 """Where a damaged latest checkpoint is moved once the previous one took over (kept for inspection)."""
+PROVENANCE_FILE = "provenance.json"
+"""``{"sessions": [...]}``: one entry per session that evolved the run (its start, a resume, an
+extension), each ``from_generation``, ``started_utc`` and :func:`roadevo.provenance.machine_record`."""
+PROVENANCE_DAMAGED_FILE = "provenance.damaged.json"
+"""Where an unreadable provenance file is moved before a new one is begun (said on stderr)."""
 RUN_DIR_PREFIX = "seed-"
 """A run directory's name is the prefix and the run's seed (``seed-S``), as ``evolve --runs`` and campaigns name them."""
 
@@ -250,6 +258,40 @@ def load_checkpoint(out: Path, cfg: ExperimentConfig) -> RunState:
         kept = ""
     print(f"roadevo: {problem}{kept}; resuming from {prev} at generation {state.next_generation}", file=sys.stderr)
     return state
+
+
+def read_provenance(out: Path) -> list[dict]:
+    """The sessions recorded in run directory ``out``'s provenance file ([] without one; runs made
+    before roadevo recorded it have none). RunDirError naming the file when it is unreadable."""
+    path = Path(out) / PROVENANCE_FILE
+    if not path.exists():
+        return []
+    try:
+        sessions = json.loads(path.read_text())["sessions"]
+    except (OSError, ValueError, KeyError, TypeError) as e:
+        raise RunDirError(f"{path}: not a provenance file ({type(e).__name__}: {e}); expected "
+                          '{"sessions": [...]}') from None
+    if not (isinstance(sessions, list) and all(isinstance(x, dict) for x in sessions)):
+        raise RunDirError(f"{path}: 'sessions' must be a list of objects")
+    return sessions
+
+
+def record_session(out: Path, from_generation: int) -> None:
+    """Add this session (it evolves the run on from ``from_generation``) to ``out``'s provenance
+    file. An unreadable file is kept as provenance.damaged.json, said on stderr, and a new one
+    begun: the record of machines must not stop the run."""
+    from roadevo.provenance import machine_record
+
+    out = Path(out)
+    try:
+        sessions = read_provenance(out)
+    except RunDirError as e:
+        os.replace(out / PROVENANCE_FILE, out / PROVENANCE_DAMAGED_FILE)
+        print(f"roadevo: {e}; kept as {PROVENANCE_DAMAGED_FILE}, a new one begun", file=sys.stderr)
+        sessions = []
+    started = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
+    sessions.append({"from_generation": int(from_generation), "started_utc": started, **machine_record()})
+    atomic_write_bytes(out / PROVENANCE_FILE, (json.dumps({"sessions": sessions}, indent=1) + "\n").encode())
 
 
 def has_checkpoint(out: Path) -> bool:
