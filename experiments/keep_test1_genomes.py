@@ -1,6 +1,7 @@
 """Keep a finished run small for the repository: write its best_genomes.kept.npz, the best genomes
 of the generations Test I takes (and any agent its test1/ or test2/ results name), so that the
-run's committed files are config.toml, generations.csv, that file and its test results.
+run's committed files are config.toml, generations.csv, provenance.json (where the run has one),
+that file and its test results.
 
     python experiments/keep_test1_genomes.py docs/results/worst-scene-2000/*/seed-* [--top 100]
 
