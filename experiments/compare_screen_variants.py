@@ -38,7 +38,7 @@ from pathlib import Path
 import numpy as np
 
 from roadevo.analysis.postevaluation_files import FIGURE4_CSV, POSTEVALUATION_JSON
-from roadevo.campaigns.campaign import run_dir_from_row
+from roadevo.campaigns.campaign import parse_seed_list, run_dir_from_row
 from roadevo.campaigns.post_steps import TEST1_DIR, TEST2_DIR
 from roadevo.evaluation.outcomes import fisher_exact_test, format_p_value, rank_sum_test, sign_test, wilson_interval
 from roadevo.evolution.rundir import GENERATIONS_FILE, read_generations
@@ -75,18 +75,11 @@ def read_runs(paths: list[Path], pool: bool = False, seeds: set[int] | None = No
 
 def parse_seeds(text: str) -> set[int]:
     """Seeds as written on the command line: numbers and inclusive ranges, comma-separated
-    (``201-210,213``)."""
-    seeds: set[int] = set()
-    for part in text.split(","):
-        lo, sep, hi = part.strip().partition("-")
-        try:
-            first, last = int(lo), int(hi) if sep else int(lo)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{part.strip()!r} is not a seed or a range of seeds such as 201-210") from None
-        if last < first:
-            raise argparse.ArgumentTypeError(f"{part.strip()!r}: the range ends before it starts")
-        seeds.update(range(first, last + 1))
-    return seeds
+    (``201-210,213``; :func:`roadevo.campaigns.campaign.parse_seed_list`)."""
+    try:
+        return set(parse_seed_list(text))
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(str(e)) from None
 
 
 def test1_pct(row: dict) -> float | None:

@@ -144,6 +144,36 @@ def test_so_far_aggregates_only_the_finished_runs_and_changes_nothing(tmp_path, 
     assert "is not the spec of the campaign" in capsys.readouterr().err
 
 
+def test_seeds_run_part_of_a_campaign_and_the_rest_completes_it(tmp_path, single_runs, capsys):
+    """--seeds: a campaign shared out in parts into one directory. Each part runs only its
+    seeds' runs (every variant of them), bit for bit the single runs; the aggregate is of the
+    runs finished so far until the last part, which writes the whole campaign's."""
+    spec_file, out = write_spec(tmp_path / "spec.toml"), tmp_path / "out"
+    assert main(["campaign", str(spec_file), "--out", str(out), "--seeds", "5", "--workers", "1", "--threads", "1"]) == 0
+    printed = capsys.readouterr().out
+    assert "the 2 runs of seed(s) 5 only" in printed
+    assert not (out / "dynamic" / "seed-4").exists() and not (out / "grey" / "seed-4").exists()
+    for v in ("dynamic", "grey"):
+        assert_same_run(out / v / "seed-5", single_runs / v / "seed-5")
+    assert not (out / "runs.csv").exists()
+    assert (out / "so-far" / "aggregate.md").read_text().startswith("2 of 4 runs finished")
+    assert [(r["variant"], r["seed"]) for r in csv.DictReader(open(out / "so-far" / "runs.csv"))] == [("dynamic", "5"), ("grey", "5")]
+    result = run_campaign(load_spec(spec_file), out, Backend(workers=1, threads=1), quiet=True, seeds=[4])
+    assert [s.seed for s in result.summaries["dynamic"]] == [4]
+    for v in ("dynamic", "grey"):
+        assert_same_run(out / v / "seed-4", single_runs / v / "seed-4")
+    assert [(r["variant"], r["seed"]) for r in csv.DictReader(open(out / "runs.csv"))] == [
+        ("dynamic", "4"), ("dynamic", "5"), ("grey", "4"), ("grey", "5")]
+
+    assert main(["campaign", str(spec_file), "--out", str(out), "--seeds", "4-6"]) == 2
+    assert "seed(s) 6 not among the campaign's seeds (4, 5)" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        main(["campaign", str(spec_file), "--out", str(out), "--seeds", "5-4"])
+    assert "argument --seeds: '5-4': the range ends before it starts" in capsys.readouterr().err
+    assert main(["campaign", str(spec_file), "--out", str(out), "--seeds", "4", "--so-far"]) == 2
+    assert "--so-far starts nothing" in capsys.readouterr().err
+
+
 @pytest.mark.parametrize("spec, message", [
     ({**SPEC, "variants": {"grey": {"trial": {"perceptoin": "grey"}}}}, r"spec.toml \[variants.grey\]: unknown key 'trial.perceptoin'"),
     ({**SPEC, "variants": {"grey": {"trial": {"max_steps": 0}}}}, r"\[variants.grey\]: 'trial.max_steps' = 0 is out of range"),

@@ -18,6 +18,7 @@ import os
 import re
 import tomllib
 from dataclasses import asdict, dataclass, field
+from dataclasses import replace as dc_replace
 from pathlib import Path
 
 from roadevo.analysis.postevaluation_files import POSTEVALUATION_JSON, TEST1_CSV
@@ -287,21 +288,57 @@ class CampaignResult:
     files: tuple[Path, ...]
 
 
-def run_campaign(spec: CampaignSpec, out: str | Path, backend: Backend = Backend(), quiet: bool = False) -> CampaignResult:
-    """Run (or continue) the campaign of ``spec`` in ``out`` on ``backend``, then write its aggregate."""
+def parse_seed_list(text: str) -> list[int]:
+    """Seeds as a command line writes them: numbers and inclusive ranges, comma-separated
+    (``201-205,207``), in ascending order. ValueError saying which part is wrong."""
+    seeds: set[int] = set()
+    for part in text.split(","):
+        lo, sep, hi = part.strip().partition("-")
+        try:
+            first, last = int(lo), int(hi) if sep else int(lo)
+        except ValueError:
+            raise ValueError(f"{part.strip()!r} is not a seed or a range of seeds such as 201-210") from None
+        if last < first:
+            raise ValueError(f"{part.strip()!r}: the range ends before it starts")
+        seeds.update(range(first, last + 1))
+    return sorted(seeds)
+
+
+def run_campaign(spec: CampaignSpec, out: str | Path, backend: Backend = Backend(), quiet: bool = False,
+                 seeds: list[int] | None = None) -> CampaignResult:
+    """Run (or continue) the campaign of ``spec`` in ``out`` on ``backend``, then write its aggregate.
+
+    ``seeds``: only the runs of these of the spec's seeds, this time (a campaign shared out
+    between machines or sessions, each taking some seeds into the same directory). Until every
+    run of the campaign is finished, the aggregate is then that of the runs finished so far,
+    in ``out/so-far/`` (as ``--so-far`` writes it); the summaries are those of the chosen runs."""
     out = Path(out).absolute()  # tasks on other nodes get absolute paths into the shared storage
+    if seeds is not None:
+        unknown = sorted(set(seeds) - set(spec.seeds))
+        if unknown or not seeds:
+            raise CampaignError(f"{spec.source}: seed(s) {', '.join(map(str, unknown)) or '(none)'} not among the campaign's "
+                                f"seeds ({', '.join(map(str, spec.seeds))})")
     extensions = claim_directory(spec, out)
     if not quiet and extensions:
         print(f"{out}: extending the campaign:\n  " + "\n  ".join(extensions))
     plan, finished, done = campaign_plan(spec, out)
     if not quiet and finished:
         print(f"{out}: {len(finished)} of {len(plan)} runs finished already")
-    executed = execute_runs(plan, backend, quiet=quiet, desc="campaign", skip=finished, progress_done=done)
+    chosen = [run for run in plan if seeds is None or run.seed in seeds]
+    if not quiet and len(chosen) < len(plan):
+        print(f"{out}: this time the {len(chosen)} runs of seed(s) {', '.join(map(str, seeds))} only")
+    # the chosen runs, numbered afresh: the executor's progress and skips count them alone
+    executed = execute_runs([dc_replace(run, index=k) for k, run in enumerate(chosen)], backend, quiet=quiet, desc="campaign",
+                            skip={k for k, run in enumerate(chosen) if run.index in finished},
+                            progress_done=[done[run.index] for run in chosen])
     summaries: dict[str, list[RunSummary]] = {v: [] for v in spec.variants}
-    for run in plan:
+    for k, run in enumerate(chosen):
         variant = run.label.split("/")[0]
-        summaries[variant].append(executed.get(run.index) or summary_of(run.out, run.seed))
-    files = write_aggregate(spec, out)
+        summaries[variant].append(executed.get(k) or summary_of(run.out, run.seed))
+    if len(chosen) == len(plan) or len(campaign_plan(spec, out)[1]) == len(plan):
+        files = write_aggregate(spec, out)
+    else:
+        files = aggregate_so_far(spec, out)
     if not quiet:
         print(files[2].read_text(), end="")
         print(f"wrote {', '.join(str(f) for f in files)}")

@@ -79,8 +79,21 @@ def register(sub) -> None:
     p.add_argument("--so-far", action="store_true",
                    help="write the aggregate of the runs finished so far to OUT/so-far/ and exit (starts nothing; "
                         "safe while the campaign runs)")
+    p.add_argument("--seeds", type=_seed_list, metavar="SEEDS",
+                   help="only the runs of these of the spec's seeds this time, e.g. 201-205,207 (a campaign shared out "
+                        "between machines or sessions into the same OUT); until every run is finished, the aggregate "
+                        "goes to OUT/so-far/")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
+
+
+def _seed_list(text: str) -> list[int]:
+    from roadevo.campaigns.campaign import parse_seed_list
+
+    try:
+        return parse_seed_list(text)
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(str(e)) from None
 
 
 def run(args) -> int:
@@ -90,11 +103,13 @@ def run(args) -> int:
     if args.print_spec:
         print(_resolved_toml(spec), end="")
         return 0
+    if args.so_far and args.seeds is not None:
+        raise UsageError("--so-far starts nothing: it takes no --seeds")
     if args.so_far:
         files = aggregate_so_far(spec, args.out)
         if not args.quiet:
             print(files[2].read_text(), end="")
             print(f"wrote {', '.join(str(f) for f in files)}")
         return 0
-    run_campaign(spec, args.out, backend_from_args(args), args.quiet)
+    run_campaign(spec, args.out, backend_from_args(args), args.quiet, seeds=args.seeds)
     return 0
