@@ -18,10 +18,8 @@ import json
 from pathlib import Path
 
 from roadevo.analysis.postevaluation_files import POSTEVALUATION_JSON
-from roadevo.evaluation.postevaluation import generations_for_test1
-from roadevo.config import load_config
-from roadevo.evolution.rundir import CONFIG_FILE, keep_best_genomes, read_generations, require_run_dir
-from roadevo.trial.fitness import final_ranking_from
+from roadevo.evaluation.postevaluation import test1_generations
+from roadevo.evolution.rundir import keep_best_genomes, require_run_dir
 
 DEFAULT_TOP = 100
 """Test I's generations per run when the run's test1/ does not say (the paper's top 100)."""
@@ -34,8 +32,7 @@ def kept_generations(run_dir: Path, top: int | None = None) -> list[int]:
             if (path := run_dir / test / POSTEVALUATION_JSON).is_file()}
     chosen = {int(a["generation"]) for m in meta.values() for a in m.get("agents", []) if a.get("generation") is not None}
     top = top or meta.get("test1", {}).get("top") or DEFAULT_TOP
-    ranked_from = final_ranking_from(load_config(run_dir / CONFIG_FILE).fitness)
-    chosen.update(generations_for_test1(read_generations(run_dir), top, ranked_from))
+    chosen.update(test1_generations(run_dir, top))
     return sorted(chosen)
 
 

@@ -45,8 +45,10 @@ from roadevo.optim.restarts import restart_generations
 from roadevo.trial.fitness import worst_scene_weight_at
 
 
-def differences(planned: ExperimentConfig, shorter: ExperimentConfig, std_history: list[float]) -> list[str]:
-    """Why the shorter run is not the start of the planned one ([] when it is)."""
+def differences(planned: ExperimentConfig, shorter: ExperimentConfig, std_history: list[float],
+                best_history: list[float] = ()) -> list[str]:
+    """Why the shorter run is not the start of the planned one ([] when it is), from its records'
+    spread and best fitness per generation (the best only for a blend started by the escape)."""
     reasons = []
     if shorter.generations >= planned.generations:
         reasons.append(f"it has {shorter.generations} generations, not fewer than the campaign's {planned.generations}")
@@ -55,14 +57,15 @@ def differences(planned: ExperimentConfig, shorter: ExperimentConfig, std_histor
     if planned_restarts != shorter_restarts:
         reasons.append(f"the campaign's optimizer.restart restarts it after generations {planned_restarts}, "
                        f"its own after {shorter_restarts}")
-    weights = lambda cfg: [worst_scene_weight_at(cfg.fitness, g) for g in range(shorter.generations)]  # noqa: E731
+    weights = lambda cfg: [worst_scene_weight_at(cfg.fitness, g, best_history) for g in range(shorter.generations)]  # noqa: E731
     if weights(planned) != weights(shorter):
         reasons.append("the campaign's fitness.worst_scene_weight ranks some of its generations otherwise than it was ranked")
     same_otherwise = dataclasses.replace(
         planned, generations=shorter.generations,
         optimizer=dataclasses.replace(planned.optimizer, restart=shorter.optimizer.restart),
         fitness=dataclasses.replace(planned.fitness, worst_scene_weight=shorter.fitness.worst_scene_weight,
-                                    worst_scene_from_generation=shorter.fitness.worst_scene_from_generation))
+                                    worst_scene_from_generation=shorter.fitness.worst_scene_from_generation,
+                                    worst_scene_after_escape=shorter.fitness.worst_scene_after_escape))
     if same_otherwise != shorter:
         fields = [f"{section.name}" for section in dataclasses.fields(shorter)
                   if getattr(same_otherwise, section.name) != getattr(shorter, section.name)]
@@ -79,7 +82,8 @@ def start_run(planned_cfg: ExperimentConfig, target: Path, shorter: Path, checkp
     records = read_generations(shorter)
     if len(records) != shorter_cfg.generations:
         return f"{shorter / GENERATIONS_FILE}: {len(records)} of its {shorter_cfg.generations} generations recorded"
-    reasons = differences(planned_cfg, shorter_cfg, [float(r["std_fitness"]) for r in records])
+    reasons = differences(planned_cfg, shorter_cfg, [float(r["std_fitness"]) for r in records],
+                          [float(r["best_fitness"]) for r in records])
     if reasons:
         return "; ".join(reasons)
     if not (checkpoints / CHECKPOINT_FILE).exists():

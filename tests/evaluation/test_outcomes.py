@@ -3,7 +3,8 @@ import math
 import numpy as np
 import pytest
 
-from roadevo.evaluation.outcomes import BLIND_DRIVER_CEILING, format_p_value, run_outcome, running_mean, wilson_interval
+from roadevo.evaluation.outcomes import format_p_value, run_outcome, running_mean, wilson_interval
+from roadevo.trial.fitness import BLIND_DRIVER_CEILING
 
 
 def _records(mean, best=None):

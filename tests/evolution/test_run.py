@@ -1,4 +1,5 @@
 import csv
+import math
 import shutil
 import subprocess
 from pathlib import Path
@@ -47,6 +48,35 @@ def test_worst_scene_weight_ranks_by_the_blend_of_the_mean_and_the_worst_scene(t
     for rec in late[3:]:
         scenes = [rec["best_scene1_fitness"], rec["best_scene2_fitness"]]
         assert rec["best_fitness"] == pytest.approx((1 - w) * np.mean(scenes) + w * min(scenes), rel=1e-12)
+
+
+def test_a_blend_started_by_the_escape_is_the_blend_from_that_generation(tmp_path, monkeypatch):
+    """fitness.worst_scene_after_escape, with the escape rule shrunk to SMALL's six generations
+    (a 2-generation window, the ceiling just below the first window mean that beats all before
+    it): the run is bit for bit the one blended from the generation after that window, and
+    Test I takes its generations from there."""
+    from roadevo.evaluation.postevaluation import test1_generations
+    from roadevo.trial import fitness
+
+    plain = [r["best_fitness"] for r in evolve(config_from_dict(SMALL), tmp_path / "plain").records]
+    window = 2
+    means = [(plain[i] + plain[i + 1]) / 2 for i in range(len(plain) - 1)]
+    first = next(i for i in range(1, len(means)) if means[i] > max(means[:i]))  # the window that escapes
+    monkeypatch.setattr(fitness, "ESCAPE_WINDOW", window)
+    monkeypatch.setattr(fitness, "BLIND_DRIVER_CEILING", max(means[:first]))
+    start = first + window
+    blend = {"worst_scene_weight": 0.5}
+    escaped = evolve(config_from_dict({**SMALL, "fitness": {**blend, "worst_scene_after_escape": True}}), tmp_path / "escape")
+    fixed = evolve(config_from_dict({**SMALL, "fitness": {**blend, "worst_scene_from_generation": start}}), tmp_path / "fixed")
+    assert 2 <= start < SMALL["generations"]
+    assert deterministic_columns(tmp_path / "escape") == deterministic_columns(tmp_path / "fixed")
+    assert [r["best_fitness"] for r in escaped.records] == [r["best_fitness"] for r in fixed.records]
+    assert [r["best_fitness"] for r in escaped.records[:start]] == plain[:start]
+    chosen = test1_generations(tmp_path / "escape", top=10)
+    assert sorted(chosen) == list(range(start, SMALL["generations"])) == sorted(test1_generations(tmp_path / "fixed", top=10))
+    monkeypatch.setattr(fitness, "BLIND_DRIVER_CEILING", math.inf)  # a run that never escapes: never blended
+    evolve(config_from_dict({**SMALL, "fitness": {**blend, "worst_scene_after_escape": True}}), tmp_path / "never")
+    assert deterministic_columns(tmp_path / "never") == deterministic_columns(tmp_path / "plain")
 
 
 def test_environments_are_new_each_generation_and_shared_within(tmp_path):

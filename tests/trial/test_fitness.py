@@ -56,3 +56,22 @@ def test_the_worst_scene_weight_starts_at_its_generation():
     f = FitnessParams(worst_scene_weight=0.5, worst_scene_from_generation=500)
     assert [worst_scene_weight_at(f, g) for g in (0, 499, 500, 1999)] == [0.0, 0.0, 0.5, 0.5]
     assert worst_scene_weight_at(FitnessParams(), 1999) == 0.0
+
+
+def test_the_blend_started_by_the_escape_starts_after_the_first_window_above_the_blind_driver():
+    """Best fitness 300 for 60 generations, then 500: the 50-generation mean first exceeds 400
+    when 26 of its generations are at 500, at generation 60 + 25 = 85, so the blend ranks from
+    86 on (and not before worst_scene_from_generation)."""
+    from roadevo.trial.fitness import ESCAPE_WINDOW, blend_start, final_ranking_from
+
+    assert ESCAPE_WINDOW == 50
+    best = [300.0] * 60 + [500.0] * 60
+    f = FitnessParams(worst_scene_weight=0.5, worst_scene_after_escape=True)
+    assert blend_start(f, best) == 86 and final_ranking_from(f, best) == 86
+    assert blend_start(f, best[:86]) == 86 and blend_start(f, best[:85]) is None  # known at 86 from the generations before it
+    assert [worst_scene_weight_at(f, g, best) for g in (0, 85, 86, 119)] == [0.0, 0.0, 0.5, 0.5]
+    assert blend_start(FitnessParams(worst_scene_weight=0.5, worst_scene_after_escape=True, worst_scene_from_generation=100), best) == 100
+    assert blend_start(f, [300.0] * 200) is None and final_ranking_from(f, [300.0] * 200) == 0  # never escaped: equation 4 throughout
+    assert blend_start(f, [500.0] * 49) is None and blend_start(f, [500.0] * 50) == 50  # a full window first
+    assert blend_start(FitnessParams(worst_scene_after_escape=True), best) is None  # no blend without a weight
+    assert blend_start(FitnessParams(worst_scene_weight=0.5, worst_scene_from_generation=7), [300.0]) == 7  # records unused

@@ -26,9 +26,10 @@ from roadevo.campaigns.multirun import Backend, PlannedRun, RunSummary, execute_
 from roadevo.campaigns.post_steps import TEST1_DIR, PostSteps, post_done
 from roadevo.config import ExperimentConfig, _build, config_from_dict, config_to_dict, field_docs, load_config, merge_overrides
 from roadevo.errors import CampaignError, ConfigError, OutputError, RunDirError
-from roadevo.evaluation.outcomes import BLIND_DRIVER_CEILING, ESCAPE_WINDOW, FOLLOWER_FITNESS, run_outcome as records_outcome
+from roadevo.evaluation.outcomes import FOLLOWER_FITNESS, run_outcome as records_outcome
 from roadevo.evaluation.outcomes import SOLVED_PCT, solves_all_scenes, wilson_interval
 from roadevo.evolution.rundir import run_dir_name
+from roadevo.trial.fitness import BLIND_DRIVER_CEILING, ESCAPE_WINDOW
 
 SPEC_FILE = "campaign.toml"
 """The resolved spec, saved in the campaign directory when it starts."""

@@ -6,7 +6,8 @@ the road bends away. The rules below judge a run by its *best* individual of eac
 on that generation's new roads: the population mean depends on the selection scheme (the lab's
 roulette keeps a varied population whose mean sits near 200 even when its best follow roads),
 the best of each generation does not. These are the rules every campaign summary and results
-table uses; they live here only, with the rule for a run that solves all three colour scenes.
+table uses; they live here, with the rule for a run that solves all three colour scenes (the
+blind-driver level and the window are the fitness module's, which the escape-started blend reads too).
 """
 
 from __future__ import annotations
@@ -16,12 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-BLIND_DRIVER_CEILING = 400.0
-"""Best fitness, averaged over ESCAPE_WINDOW generations, above which a run's best individuals
-are no longer blind drivers (the recorded blind runs average 251–320 over their last 100
-generations)."""
-ESCAPE_WINDOW = 50
-"""Generations over which the best fitness is averaged for the escape and follower rules."""
+from roadevo.trial.fitness import BLIND_DRIVER_CEILING, ESCAPE_WINDOW
+
 FOLLOWER_FITNESS = 1000.0
 """Best fitness, averaged over the last ESCAPE_WINDOW generations, of a run whose best
 individuals follow roads in most of the six environments (a blind driver reaches ~330, an

@@ -329,17 +329,27 @@ def select_test1_agents(run_dir: str | Path, top: int = 100) -> list[Agent]:
         raise UsageError(f"--top must be >= 1, got {top}")
     run_dir = Path(run_dir)
     rows = read_generations(run_dir)
-    ranked_from = final_ranking_from(load_config(require_run_dir(run_dir, CONFIG_FILE) / CONFIG_FILE).fitness)
     genomes = load_best_genomes(run_dir)
     if len(rows) != genomes.shape[0]:
         raise RunDirError(f"{run_dir}: generations.csv has {len(rows)} rows but {BEST_GENOMES_FILE} holds "
                           f"{genomes.shape[0]} genomes (files from different runs?)")
-    chosen = generations_for_test1(rows, top, ranked_from)
+    chosen = test1_generations(run_dir, top, rows)
     if not chosen:
         raise RunDirError(f"{run_dir}/generations.csv: no generation with a finite best_fitness")
     label = run_label(run_dir)
     return [Agent(validate_genome(best_genome_of(genomes, g, run_dir), f"{run_dir}/{BEST_GENOMES_FILE}[{g}]"),
                   f"{label}-{g}", run_dir, g) for g in chosen]
+
+
+def test1_generations(run_dir: str | Path, top: int = 100, rows: list[dict] | None = None) -> list[int]:
+    """The generations Test I takes from run ``run_dir`` (:func:`generations_for_test1`), from
+    the first generation its config ranks as its last one (the blend's start, which may depend
+    on the run's records: :func:`roadevo.trial.fitness.final_ranking_from`). ``rows``: its
+    generations.csv rows, when already read."""
+    run_dir = Path(run_dir)
+    rows = read_generations(run_dir) if rows is None else rows
+    fitness = load_config(require_run_dir(run_dir, CONFIG_FILE) / CONFIG_FILE).fitness
+    return generations_for_test1(rows, top, final_ranking_from(fitness, [r["best_fitness"] for r in rows]))
 
 
 def generations_for_test1(rows: list[dict], top: int = 100, ranked_from: int = 0) -> list[int]:

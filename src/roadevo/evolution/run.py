@@ -15,7 +15,7 @@ import dataclasses
 import math
 import time
 from pathlib import Path
-from typing import Callable
+from typing import Callable, Sequence
 
 import numba
 import numpy as np
@@ -82,13 +82,16 @@ def _start(opt: Optimizer, params, cfg: ExperimentConfig, init_stream: int, gene
     return opt.ask(rng=rng_for(cfg, STREAM_ASK, generation), state=started, params=params)
 
 
-def run_generation(cfg: ExperimentConfig, generation: int, population: np.ndarray, map_buffer: MapBuffer | None = None):
+def run_generation(cfg: ExperimentConfig, generation: int, population: np.ndarray, map_buffer: MapBuffer | None = None,
+                   best_fitness: Sequence[float] = ()):
     """Evaluate ``population`` on the generation's environments: (individual fitness, results, environments).
-    ``map_buffer``: reusable storage for the generation's world maps (see :class:`MapBuffer`)."""
+    ``map_buffer``: reusable storage for the generation's world maps (see :class:`MapBuffer`);
+    ``best_fitness``: the recorded best fitness of the generations before, which a blend started
+    by the run's escape needs (``fitness.worst_scene_after_escape``)."""
     envs = draw_environments(cfg, generation)
     engine = TrialEngine(envs, trial_settings(cfg), cfg.camera, map_buffer)
     results = engine.run(population)
-    fitness = genome_fitness(results.fitness, [env.scene.name for env in envs], worst_scene_weight_at(cfg.fitness, generation))
+    fitness = genome_fitness(results.fitness, [env.scene.name for env in envs], worst_scene_weight_at(cfg.fitness, generation, best_fitness))
     return fitness, results, envs
 
 
@@ -185,7 +188,7 @@ def evolve(cfg: ExperimentConfig | None, out: str | Path, resume: bool = False, 
     while state.next_generation < cfg.generations:
         g = state.next_generation
         t0 = time.perf_counter()
-        fitness, results, envs = run_generation(cfg, g, state.population, map_buffer)
+        fitness, results, envs = run_generation(cfg, g, state.population, map_buffer, [r["best_fitness"] for r in state.records])
         order = rank(fitness)
         best = int(order[0])
         finite = fitness[np.isfinite(fitness)]

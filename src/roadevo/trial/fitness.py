@@ -9,13 +9,14 @@ it never left the road; T = 180 even when the trial stopped early (T' < T).
 Like the kinematics, each function is plain Python compiled a second time by Numba.
 
 Beyond the paper, :func:`genome_fitness` can blend F with the mean of the genome's worst
-scene (``FitnessParams.worst_scene_weight``, from ``worst_scene_from_generation`` on); at
-weight 0 it is equation 4 exactly.
+scene (``FitnessParams.worst_scene_weight``, from ``worst_scene_from_generation`` on, or from
+the run's escape from the blind driver: :func:`blend_start`); at weight 0 it is equation 4 exactly.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numba
@@ -23,6 +24,12 @@ import numpy as np
 
 from roadevo._jit import SERIAL
 
+BLIND_DRIVER_CEILING = 400.0
+"""Best fitness, averaged over ESCAPE_WINDOW generations, above which a run's best individuals
+are no longer blind drivers (the recorded blind runs average 251–320 over their last 100
+generations)."""
+ESCAPE_WINDOW = 50
+"""Generations over which the best fitness is averaged for the escape and follower rules."""
 NONFINITE_TRIAL_FITNESS = -1000.0
 """Score of a trial whose network produced a non-finite value: below any attainable
 f_e (the least is λ·(−2·S_max) = −720 for S_max = 300), so such a genome ranks last."""
@@ -50,6 +57,12 @@ class FitnessParams:
     are ranked by equation 4, so that a run can first leave the blind driver, which a genome
     following roads in one scene only rarely beats on its worst scene. With a blend, Test I
     takes its top generations from this one on (best fitnesses are comparable there only)."""
+    worst_scene_after_escape: bool = False
+    """Start the blend only once the run has left the blind driver: from the generation after
+    the first whose best fitness, averaged over the last ESCAPE_WINDOW (50) generations, is
+    above BLIND_DRIVER_CEILING (400), and not before ``worst_scene_from_generation``
+    (:func:`blend_start`). A run that never escapes is ranked by equation 4 throughout. The
+    start is a function of the run's own records, read again by Test I."""
 
 
 def wheel_term(s_left, s_right, s_max):
@@ -64,16 +77,42 @@ def trial_fitness(sum_wheel_term, distance_ratio, on_first_tile, left_road, dist
     return eta * lam * (sum_wheel_term / normaliser_steps + distance_reward * distance_ratio)
 
 
-def worst_scene_weight_at(fitness: FitnessParams, generation: int) -> float:
-    """The worst-scene weight that ranks ``generation``: 0 before ``worst_scene_from_generation``."""
-    return fitness.worst_scene_weight if generation >= fitness.worst_scene_from_generation else 0.0
+def blend_start(fitness: FitnessParams, best_fitness: Sequence[float] = ()) -> int | None:
+    """The first generation ranked by the worst-scene blend, given the best fitness of the run's
+    generations recorded so far (0, 1, ...; only ``worst_scene_after_escape`` reads them), or
+    None when no generation is: no blend, or a run that has not yet escaped. The escape is
+    found among generations ranked by equation 4 alone (the blend starts after it), so the
+    answer is the same from any longer record of the same run."""
+    if fitness.worst_scene_weight == 0.0:
+        return None
+    if not fitness.worst_scene_after_escape:
+        return fitness.worst_scene_from_generation
+    best = np.asarray(best_fitness, dtype=np.float64)
+    if best.size < ESCAPE_WINDOW:
+        return None
+    # each window's mean from its own 50 values: the same bits whatever the record's length
+    window_means = np.lib.stride_tricks.sliding_window_view(best, ESCAPE_WINDOW).mean(axis=1)
+    above = np.flatnonzero(window_means > BLIND_DRIVER_CEILING)
+    if not above.size:
+        return None
+    return max(fitness.worst_scene_from_generation, int(above[0]) + ESCAPE_WINDOW)
 
 
-def final_ranking_from(fitness: FitnessParams) -> int:
-    """The first generation ranked as the run's last one is: the blend's first when there is a
-    blend, else 0. Best fitnesses are comparable from there on only (F' ≤ F), so Test I chooses
-    its generations among these."""
-    return fitness.worst_scene_from_generation if fitness.worst_scene_weight > 0.0 else 0
+def worst_scene_weight_at(fitness: FitnessParams, generation: int, best_fitness: Sequence[float] = ()) -> float:
+    """The worst-scene weight that ranks ``generation``: 0 before the blend's start
+    (:func:`blend_start`, from the best fitness of the generations before this one, of
+    ``best_fitness``)."""
+    start = blend_start(fitness, best_fitness[:generation])
+    return fitness.worst_scene_weight if start is not None and generation >= start else 0.0
+
+
+def final_ranking_from(fitness: FitnessParams, best_fitness: Sequence[float] = ()) -> int:
+    """The first generation ranked as the run's last one is: the blend's first when the run has
+    a blend (:func:`blend_start`, from the run's recorded ``best_fitness``), else 0. Best
+    fitnesses are comparable from there on only (F' ≤ F), so Test I chooses its generations
+    among these."""
+    start = blend_start(fitness, best_fitness)
+    return 0 if start is None else start
 
 
 def genome_fitness(trial_fitness: np.ndarray, scene_of_trial, worst_scene_weight: float) -> np.ndarray:
