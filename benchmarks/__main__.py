@@ -137,7 +137,8 @@ def table(res: dict) -> str:
                 "generation_seconds_median_random_population", "projected_2000_generations_minutes", "sensor_frames_per_s_fast",
                 "sensor_frames_per_s_precise", "fidelity_standard_all_scenes_mean_abs", "fidelity_standard_all_scenes_max_abs",
                 "fidelity_precise_all_scenes_mean_abs", "fidelity_precise_all_scenes_max_abs", "test1_seconds_one_agent", "test2_seconds_one_agent", "video_seconds",
-                "single_env_steps_per_s", "carracing_steps_per_s") + tuple(f"vector_env_steps_per_s_{n}" for n in VECTOR_SIZES) + optimizer_keys:
+                "single_env_steps_per_s", "carracing_steps_per_s") + tuple(f"vector_env_steps_per_s_{n}" for n in VECTOR_SIZES) + (
+                "dynamic_steps_per_s_1024", "reversal_steps_per_s_1024", "reversal_vs_dynamic_1024") + optimizer_keys:
         if res.get(key) is not None:
             lines.append(f"{key:52s} {res[key]:14.6g}")
     return "\n".join(lines)

@@ -7,7 +7,10 @@
 - the single environment (``gymnasium.make("roadevo/RoadFollowing-v0")``, wrappers and all),
   stepped from Python;
 - ``gymnasium.make("CarRacing-v3")`` (Box2D physics and its 96 × 96 pixel observation, the
-  pixel-based driving task Gymnasium ships), stepped the same way.
+  pixel-based driving task Gymnasium ships), stepped the same way;
+- the vector environment at N = 1024 with ``perception="dynamic"`` (the colour weights as
+  actions), without and with ``reversal=True`` (the reversal neuron's output as a sixth
+  action), back to back: ``reversal_vs_dynamic_1024`` is what the reversal branch costs.
 
 Every environment runs with its default settings, a seeded noisy forward policy (actions
 drawn beforehand, not timed) and its own episode ends and resets (the vector environment's
@@ -39,15 +42,28 @@ def _forward_actions(rng: np.random.Generator, shape: tuple[int, ...]) -> np.nda
     return np.clip(rng.normal(0.6, 0.3, shape), -1.0, 1.0).astype(np.float32)
 
 
-def vector_env_rate(n: int, repeats: int, robot_steps: int = ROBOT_STEPS) -> float:
-    """Robot-steps/s of the native vector environment with ``n`` robots."""
+def _dynamic_actions(rng: np.random.Generator, shape: tuple[int, ...], reversal: bool) -> np.ndarray:
+    """Noisy forward driving, colour weights U(0, 1) and, with ``reversal``, a reversal output
+    U(0, 1) (above the threshold in about half the steps, so that both branches run)."""
+    wheels = _forward_actions(rng, (*shape, 2))
+    rest = rng.uniform(0.0, 1.0, (*shape, 4 if reversal else 3)).astype(np.float32)
+    return np.concatenate([wheels, rest], axis=-1)
+
+
+def vector_env_rate(n: int, repeats: int, robot_steps: int = ROBOT_STEPS, **env_kwargs) -> float:
+    """Robot-steps/s of the native vector environment with ``n`` robots (``env_kwargs`` go to
+    ``gymnasium.make_vec``; with ``perception="dynamic"`` the actions carry colour weights)."""
     import gymnasium as gym
 
     import roadevo  # noqa: F401  (registers the environment)
 
-    envs = gym.make_vec("roadevo/RoadFollowing-v0", num_envs=n)
+    envs = gym.make_vec("roadevo/RoadFollowing-v0", num_envs=n, **env_kwargs)
     envs.reset(seed=0)
-    bank = _forward_actions(np.random.default_rng(1), (ACTION_BANK, n, 2))
+    rng = np.random.default_rng(1)
+    if env_kwargs.get("perception") == "dynamic":
+        bank = _dynamic_actions(rng, (ACTION_BANK, n), bool(env_kwargs.get("reversal")))
+    else:
+        bank = _forward_actions(rng, (ACTION_BANK, n, 2))
     steps = int(np.clip(robot_steps // n, 20, 2000))
 
     def run():
@@ -81,7 +97,8 @@ def single_env_rate(env_id: str, steps: int, repeats: int, action_of) -> float:
 def measure_vector_env(quick: bool = False) -> dict:
     """The suite's entries: ``vector_env_steps_per_s_<N>``, ``single_env_steps_per_s``,
     ``carracing_steps_per_s`` and the ratios to it (``vector_env_vs_carracing_<N>``) and to the
-    single environment (``vector_env_vs_single_env_<N>``)."""
+    single environment (``vector_env_vs_single_env_<N>``); ``dynamic_steps_per_s_1024``,
+    ``reversal_steps_per_s_1024`` and their ratio ``reversal_vs_dynamic_1024``."""
     import roadevo  # noqa: F401
 
     repeats = 2 if quick else 3
@@ -105,6 +122,12 @@ def measure_vector_env(quick: bool = False) -> dict:
         out[f"vector_env_steps_per_s_{n}"] = rate
         out[f"vector_env_vs_single_env_{n}"] = rate / out["single_env_steps_per_s"]
         out[f"vector_env_vs_carracing_{n}"] = rate / car if car else None
+    robot_steps = ROBOT_STEPS // 4 if quick else ROBOT_STEPS
+    dynamic = vector_env_rate(1024, repeats, robot_steps, perception="dynamic")
+    reversal = vector_env_rate(1024, repeats, robot_steps, perception="dynamic", reversal=True)
+    out["dynamic_steps_per_s_1024"] = dynamic
+    out["reversal_steps_per_s_1024"] = reversal
+    out["reversal_vs_dynamic_1024"] = reversal / dynamic
     return out
 
 
