@@ -518,9 +518,10 @@ def aggregate_figure(aggregates: list[dict], path: Path) -> None:
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    panels = [("escaped", "escaped the blind driver (% of runs)"), ("solved", "solve all three scenes (% of runs)"),
-              ("mean_best_test1", "runs' best Test I success (%, mean)")]
-    fig = Figure(figsize=(4 + 1.6 * len(aggregates), 3.6))
+    # Two-line titles: on one line they overrun each other when the figure holds few variants.
+    panels = [("escaped", "escaped the blind driver\n(% of runs)"), ("solved", "solve all three scenes\n(% of runs)"),
+              ("mean_best_test1", "runs' best Test I success\n(%, mean)")]
+    fig = Figure(figsize=(6 + 1.6 * len(aggregates), 3.6))
     FigureCanvasAgg(fig)
     names = [a["variant"] for a in aggregates]
     x = np.arange(len(names))
