@@ -252,6 +252,15 @@ def test_the_reliable_confirmation_campaign_runs_the_reliable_config_on_seeds_th
     assert one_run.generations == 4000 and len(confirming) == 10 and not chose_the_length & set(confirming)
 
 
+def test_the_reliable_06_config_is_its_campaign_run_and_the_reliable_config_at_the_default_contrast():
+    one_run = _one_run_config_of_campaign("reliable-0.6.toml", "reliable-0.6.campaign.toml", "reliable-0.6")
+    reliable = load_config(READINGS.parent / "reliable.toml")
+    default_contrast = ExperimentConfig().environments.scene_contrast
+    assert reliable.environments.scene_contrast == 0.2 and one_run.environments.scene_contrast == default_contrast == 0.6
+    assert one_run == dataclasses.replace(
+        reliable, environments=dataclasses.replace(reliable.environments, scene_contrast=default_contrast))
+
+
 def test_the_longer_worst_scene_late_campaigns_differ_from_their_config_only_in_generations():
     from roadevo.campaigns.campaign import load_spec
 

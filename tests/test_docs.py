@@ -67,7 +67,7 @@ def test_every_repository_path_in_the_command_line_help_exists():
     commands = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction)).choices
     texts = {"roadevo": parser.format_help(), **{f"roadevo {name}": p.format_help() for name, p in commands.items()}}
     named = {t for text in texts.values() for t in help_paths(text)}
-    assert "experiments/reliable.toml" in named and "docs/readings.md" in named
+    assert {"experiments/reliable-0.6.toml", "experiments/reliable.toml", "docs/readings.md"} <= named
     missing = {cmd: [t for t in help_paths(text) if not (ROOT / t).exists()] for cmd, text in texts.items()}
     assert not any(missing.values()), f"--help names paths the repository lacks: { {c: m for c, m in missing.items() if m} }"
 
