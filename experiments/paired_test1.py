@@ -2,12 +2,14 @@
 summarise_test1.py runs.csv by seed, and for each variant against the baseline counts the seeds
 whose best Test I agent scores higher, lower or the same (the exact sign test on the untied
 ones), and the seeds that solve all three scenes in both, in one only or in neither (McNemar's
-exact test on the discordant ones). Runs on the same seed start from the same population and
+exact test on the discordant ones); with ``--reach PCT``, how many of the paired seeds' best Test
+I agents reach PCT % on each side (counts with 95 % Wilson intervals). Runs on the same seed start from the same population and
 face the same evolution roads, so where only a setting differs the pairing removes the seed's
 own luck from the comparison.
 
     C=docs/results/colour-spaces
     python experiments/paired_test1.py $C/summary/runs.csv --baseline high-contrast
+    python experiments/paired_test1.py docs/results/reliable-0.6/summary/runs.csv --baseline reliable --reach 90
 
 Seeds that only one side has are listed and left out of the counts. Exit status 0.
 """
@@ -18,7 +20,7 @@ import argparse
 import csv
 from pathlib import Path
 
-from roadevo.evaluation.outcomes import format_p_value, sign_test
+from roadevo.evaluation.outcomes import format_p_value, sign_test, wilson_interval
 
 RUNS_COLUMNS = ("variant", "seed", "test1_agent", "test1_success_pct", "solves_all_scenes")
 
@@ -51,9 +53,13 @@ def runs_by_variant(runs_csv: Path) -> dict[str, dict[int, dict]]:
     return variants
 
 
-def compare(baseline: dict[int, dict], other: dict[int, dict]) -> dict:
-    """The paired counts of ``other`` against ``baseline`` over their shared seeds."""
+def compare(baseline: dict[int, dict], other: dict[int, dict], reach_pct: float | None = None) -> dict:
+    """The paired counts of ``other`` against ``baseline`` over their shared seeds; with
+    ``reach_pct``, also each side's seeds whose best Test I is at least that."""
     shared = sorted(set(baseline) & set(other))
+    reached = {} if reach_pct is None else {
+        "reach_baseline": sum(baseline[s]["pct"] >= reach_pct for s in shared),
+        "reach_other": sum(other[s]["pct"] >= reach_pct for s in shared)}
     higher = sum(other[s]["pct"] > baseline[s]["pct"] for s in shared)
     lower = sum(other[s]["pct"] < baseline[s]["pct"] for s in shared)
     only_other = sum(other[s]["solves"] and not baseline[s]["solves"] for s in shared)
@@ -64,7 +70,7 @@ def compare(baseline: dict[int, dict], other: dict[int, dict]) -> dict:
             "sign_p": sign_test(higher, lower),
             "solve_both": both, "solve_only_baseline": only_baseline, "solve_only_other": only_other,
             "solve_neither": len(shared) - both - only_baseline - only_other,
-            "mcnemar_p": sign_test(only_other, only_baseline)}
+            "mcnemar_p": sign_test(only_other, only_baseline), **reached}
 
 
 def main(argv=None) -> int:
@@ -72,7 +78,11 @@ def main(argv=None) -> int:
     ap.add_argument("runs_csv", type=Path, help="summarise_test1.py's OUT/runs.csv")
     ap.add_argument("--baseline", required=True, help="the variant the others are paired with")
     ap.add_argument("--variants", nargs="+", help="the variants to compare (default: every other in the file)")
+    ap.add_argument("--reach", type=float, metavar="PCT",
+                    help="also count the paired seeds whose best Test I agent reaches PCT %% on each side")
     args = ap.parse_args(argv)
+    if args.reach is not None and not 0 <= args.reach <= 100:
+        ap.error(f"--reach: expected a percentage from 0 to 100, got {args.reach:g}")
     variants = runs_by_variant(args.runs_csv)
     if args.baseline not in variants:
         raise SystemExit(f"{args.runs_csv}: no variant {args.baseline!r} (it has {', '.join(sorted(variants))})")
@@ -83,7 +93,7 @@ def main(argv=None) -> int:
     base = variants[args.baseline]
     for name in names:
         other = variants[name]
-        result = compare(base, other)
+        result = compare(base, other, reach_pct=args.reach)
         if not result["seeds"]:
             raise SystemExit(f"{args.runs_csv}: {name} and {args.baseline} share no seed")
         print(f"\n| seed | {args.baseline} | best Test I | solves | {name} | best Test I | solves |")
@@ -99,6 +109,11 @@ def main(argv=None) -> int:
               f"{result['solve_both']}, only {args.baseline} {result['solve_only_baseline']}, only {name} "
               f"{result['solve_only_other']}, neither {result['solve_neither']} "
               f"(McNemar p = {format_p_value(result['mcnemar_p'])})")
+        if args.reach is not None:
+            counts = [f"{side} {result[key]} of {n} (95 % {100 * lo:.0f}–{100 * hi:.0f} %)" for side, key in
+                      ((args.baseline, "reach_baseline"), (name, "reach_other"))
+                      for lo, hi in [wilson_interval(result[key], n)]]
+            print(f"best Test I agent at {args.reach:g} % or more: {', '.join(counts)}")
         if result["unpaired"]:
             print(f"left out, on one side only: seeds {', '.join(map(str, result['unpaired']))}")
     return 0

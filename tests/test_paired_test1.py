@@ -34,6 +34,24 @@ def test_seeds_pair_and_both_counts_follow_by_hand(tmp_path, capsys):
     assert "left out, on one side only: seeds 5, 9" in out
 
 
+def test_reach_counts_the_paired_seeds_at_or_above_the_line_on_each_side(tmp_path, capsys):
+    script = load_experiment("paired_test1")
+    runs = _runs(tmp_path / "runs.csv", [
+        ("base", 1, "1-10", 90.0, 1), ("base", 2, "2-20", 89.9, 1), ("base", 7, "7-70", 99.0, 1),
+        ("new", 1, "1-11", 95.0, 1), ("new", 2, "2-21", 91.0, 1), ("new", 3, "3-31", 99.0, 1),
+    ])
+    # seed 7 and 3 are unpaired, so they count on neither side; 90.0 itself reaches 90
+    result = script.compare(*(script.runs_by_variant(runs)[v] for v in ("base", "new")), reach_pct=90)
+    assert (result["reach_baseline"], result["reach_other"]) == (1, 2)
+    assert "reach_other" not in script.compare(*(script.runs_by_variant(runs)[v] for v in ("base", "new")))
+    assert script.main([str(runs), "--baseline", "base", "--reach", "90"]) == 0
+    # Wilson 95 %: 1 of 2 is 9.5-90.5 %, 2 of 2 is 34.2-100 %
+    assert "best Test I agent at 90 % or more: base 1 of 2 (95 % 9–91 %), new 2 of 2 (95 % 34–100 %)" in capsys.readouterr().out
+    with pytest.raises(SystemExit):
+        script.main([str(runs), "--baseline", "base", "--reach", "101"])
+    assert "--reach: expected a percentage from 0 to 100, got 101" in capsys.readouterr().err
+
+
 def test_six_wins_of_six_are_significant(tmp_path, capsys):
     script = load_experiment("paired_test1")
     runs = _runs(tmp_path / "runs.csv", [row for s in range(6)
