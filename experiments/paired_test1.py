@@ -2,10 +2,10 @@
 summarise_test1.py runs.csv by seed, and for each variant against the baseline counts the seeds
 whose best Test I agent scores higher, lower or the same (the exact sign test on the untied
 ones), and the seeds that solve all three scenes in both, in one only or in neither (McNemar's
-exact test on the discordant ones); with ``--reach PCT``, how many of the paired seeds' best Test
-I agents reach PCT % on each side (counts with 95 % Wilson intervals). Runs on the same seed start from the same population and
-face the same evolution roads, so where only a setting differs the pairing removes the seed's
-own luck from the comparison.
+exact test on the discordant ones); with ``--reach PCT``, how many of the paired seeds' best
+Test I agents reach PCT % on each side (counts with 95 % Wilson intervals). Runs on the same
+seed start from the same population and face the same evolution roads, so where only a setting
+differs the pairing removes the seed's own luck from the comparison.
 
     C=docs/results/colour-spaces
     python experiments/paired_test1.py $C/summary/runs.csv --baseline high-contrast
