@@ -261,6 +261,15 @@ def test_the_reliable_06_config_is_its_campaign_run_and_the_reliable_config_at_t
         reliable, environments=dataclasses.replace(reliable.environments, scene_contrast=default_contrast))
 
 
+def test_the_escape_blend_config_is_its_campaign_run_and_reliable_06_but_for_the_blend_start():
+    one_run = _one_run_config_of_campaign("reliable-escape-blend.toml", "reliable-escape-blend.campaign.toml", "escape-blend")
+    reliable_06 = load_config(READINGS.parent / "reliable-0.6.toml")
+    assert (reliable_06.fitness.worst_scene_after_escape, reliable_06.fitness.worst_scene_from_generation) == (False, 500)
+    assert (one_run.fitness.worst_scene_after_escape, one_run.fitness.worst_scene_from_generation) == (True, 0)
+    assert one_run == dataclasses.replace(
+        reliable_06, fitness=dataclasses.replace(reliable_06.fitness, worst_scene_after_escape=True, worst_scene_from_generation=0))
+
+
 def test_the_longer_worst_scene_late_campaigns_differ_from_their_config_only_in_generations():
     from roadevo.campaigns.campaign import load_spec
 
