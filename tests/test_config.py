@@ -270,6 +270,34 @@ def test_the_escape_blend_config_is_its_campaign_run_and_reliable_06_but_for_the
         reliable_06, fitness=dataclasses.replace(reliable_06.fitness, worst_scene_after_escape=True, worst_scene_from_generation=0))
 
 
+def test_the_first_reading_restart_campaign_runs_the_first_replication_but_for_restarts():
+    """Paired by seed with docs/results/runs/seed-S: the same run but for the restarts."""
+    from roadevo.campaigns.campaign import load_spec
+
+    spec = load_spec(READINGS.parent / "first-restart-2000.campaign.toml")
+    assert tuple(spec.seeds) == tuple(range(1, 11))
+    for seed in spec.seeds:
+        run = spec.run_config("first-restart", seed)
+        recorded = load_config(Path(__file__).parent.parent / f"docs/results/runs/seed-{seed}/config.toml")
+        assert recorded.optimizer.restart.after_flat_generations == 0
+        assert run.optimizer.restart.after_flat_generations == 5
+        assert run == dataclasses.replace(recorded, optimizer=run.optimizer)
+        assert dataclasses.replace(run.optimizer, restart=recorded.optimizer.restart) == recorded.optimizer
+
+
+def test_the_roads_4_campaign_runs_sharp_roads_but_for_the_bends():
+    one_run = load_config(READINGS.parent / "sharp-roads.toml")
+    from roadevo.campaigns.campaign import load_spec
+
+    spec = load_spec(READINGS.parent / "roads-4-2000.campaign.toml")
+    assert tuple(spec.seeds) == tuple(load_spec(READINGS.parent / "sharp-roads-2000.campaign.toml").seeds)
+    for seed in spec.seeds:
+        run = spec.run_config("roads-4-restart", seed)
+        assert (run.environments.roads_per_generation, run.environments.bound_deg, one_run.environments.bound_deg) == (4, 20.0, 40.0)
+        assert run == dataclasses.replace(
+            one_run, seed=seed, environments=dataclasses.replace(one_run.environments, bound_deg=20.0))
+
+
 def test_the_longer_worst_scene_late_campaigns_differ_from_their_config_only_in_generations():
     from roadevo.campaigns.campaign import load_spec
 
