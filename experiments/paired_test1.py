@@ -2,7 +2,8 @@
 summarise_test1.py runs.csv by seed, and for each variant against the baseline counts the seeds
 whose best Test I agent scores higher, lower or the same (the exact sign test on the untied
 ones), and the seeds that solve all three scenes in both, in one only or in neither (McNemar's
-exact test on the discordant ones); with ``--reach PCT``, how many of the paired seeds' best
+exact test on the discordant ones), and where the file has summarise_test1.py's ``escaped`` column
+the same pairing of the runs that escape the blind driver; with ``--reach PCT``, how many of the paired seeds' best
 Test I agents reach PCT % on each side (counts with 95 % Wilson intervals). Runs on the same
 seed start from the same population and face the same evolution roads, so where only a setting
 differs the pairing removes the seed's own luck from the comparison.
@@ -49,7 +50,11 @@ def runs_by_variant(runs_csv: Path) -> dict[str, dict[int, dict]]:
             if seed in runs:
                 raise SystemExit(f"{runs_csv}, line {line}: variant {row['variant']} has seed {seed} twice "
                                  f"({runs[seed]['agent']} and {row['test1_agent']})")
-            runs[seed] = {"agent": row["test1_agent"], "pct": pct, "solves": solves}
+            escaped = row.get("escaped")
+            if escaped not in (None, "0", "1"):
+                raise SystemExit(f"{runs_csv}, line {line}: expected an escaped of 0 or 1, got {escaped!r}")
+            runs[seed] = {"agent": row["test1_agent"], "pct": pct, "solves": solves,
+                          "escaped": None if escaped is None else escaped == "1"}
     return variants
 
 
@@ -65,12 +70,26 @@ def compare(baseline: dict[int, dict], other: dict[int, dict], reach_pct: float 
     only_other = sum(other[s]["solves"] and not baseline[s]["solves"] for s in shared)
     only_baseline = sum(baseline[s]["solves"] and not other[s]["solves"] for s in shared)
     both = sum(baseline[s]["solves"] and other[s]["solves"] for s in shared)
-    return {"seeds": shared, "unpaired": sorted(set(baseline) ^ set(other)),
+    escapes = {}
+    if shared and all(side[s].get("escaped") is not None for side in (baseline, other) for s in shared):
+        escapes = _paired_counts("escape", [(baseline[s]["escaped"], other[s]["escaped"]) for s in shared])
+    return {**escapes, "seeds": shared, "unpaired": sorted(set(baseline) ^ set(other)),
             "higher": higher, "lower": lower, "tied": len(shared) - higher - lower,
             "sign_p": sign_test(higher, lower),
             "solve_both": both, "solve_only_baseline": only_baseline, "solve_only_other": only_other,
             "solve_neither": len(shared) - both - only_baseline - only_other,
             "mcnemar_p": sign_test(only_other, only_baseline), **reached}
+
+
+def _paired_counts(name: str, pairs: list[tuple[bool, bool]]) -> dict:
+    """Pairs (baseline, other) of one yes/no outcome counted as both, only one side, neither,
+    with McNemar's exact test on the discordant pairs, under keys ``NAME_both`` and so on."""
+    only_baseline = sum(a and not b for a, b in pairs)
+    only_other = sum(b and not a for a, b in pairs)
+    both = sum(a and b for a, b in pairs)
+    return {f"{name}_both": both, f"{name}_only_baseline": only_baseline, f"{name}_only_other": only_other,
+            f"{name}_neither": len(pairs) - both - only_baseline - only_other,
+            f"{name}_mcnemar_p": sign_test(only_other, only_baseline)}
 
 
 def main(argv=None) -> int:
@@ -109,6 +128,10 @@ def main(argv=None) -> int:
               f"{result['solve_both']}, only {args.baseline} {result['solve_only_baseline']}, only {name} "
               f"{result['solve_only_other']}, neither {result['solve_neither']} "
               f"(McNemar p = {format_p_value(result['mcnemar_p'])})")
+        if "escape_both" in result:
+            print(f"escape the blind driver in both {result['escape_both']}, only {args.baseline} "
+                  f"{result['escape_only_baseline']}, only {name} {result['escape_only_other']}, neither "
+                  f"{result['escape_neither']} (McNemar p = {format_p_value(result['escape_mcnemar_p'])})")
         if args.reach is not None:
             counts = [f"{side} {result[key]} of {n} (95 % {100 * lo:.0f}–{100 * hi:.0f} %)" for side, key in
                       ((args.baseline, "reach_baseline"), (name, "reach_other"))

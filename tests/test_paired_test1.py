@@ -97,3 +97,34 @@ def test_it_reads_what_summarise_test1_writes(tmp_path, capsys):
     # docs/results.md, "Other contrasts": 203-1859 at 51.6 % against 203-1892 at 71.6 %, which solves
     assert "| 203 | 203-1859 | 51.6 % | no | 203-1892 | 71.6 % | yes |" in out
     assert "0.4 against 0.6 on 1 seed: best Test I higher in 1, lower in 0, the same in 0" in out
+
+
+def test_with_the_escaped_column_escapes_pair_too(tmp_path, capsys):
+    script = load_experiment("paired_test1")
+    runs = tmp_path / "runs.csv"
+    runs.write_text("variant,seed,test1_agent,test1_success_pct,solves_all_scenes,escaped\n"
+                    "base,1,1-1,1.3,0,0\nbase,2,2-1,1.3,0,0\nbase,3,3-1,40.0,0,1\nbase,4,4-1,1.3,0,0\n"
+                    "new,1,1-2,50.0,0,1\nnew,2,2-2,60.0,1,1\nnew,3,3-2,1.3,0,0\nnew,4,4-2,1.3,0,0\n")
+    result = script.compare(*(script.runs_by_variant(runs)[v] for v in ("base", "new")))
+    # escaped: only new at 1 and 2, only base at 3, neither at 4; McNemar on 2 against 1: p = 1
+    assert (result["escape_both"], result["escape_only_baseline"], result["escape_only_other"],
+            result["escape_neither"]) == (0, 1, 2, 1)
+    assert result["escape_mcnemar_p"] == pytest.approx(1.0)
+    assert script.main([str(runs), "--baseline", "base"]) == 0
+    assert "escape the blind driver in both 0, only base 1, only new 2, neither 1 (McNemar p = 1.000)" in capsys.readouterr().out
+    # without the column (the hand-made files above) there is no escape line
+    ok = _runs(tmp_path / "ok.csv", [("base", 1, "1-10", 40.0, 0), ("new", 1, "1-11", 45.0, 0)])
+    assert "escape_both" not in script.compare(*(script.runs_by_variant(ok)[v] for v in ("base", "new")))
+    bad = tmp_path / "bad.csv"
+    bad.write_text("variant,seed,test1_agent,test1_success_pct,solves_all_scenes,escaped\nbase,1,1-1,1.3,0,yes\n")
+    with pytest.raises(SystemExit, match="bad.csv, line 2: expected an escaped of 0 or 1, got 'yes'"):
+        script.runs_by_variant(bad)
+
+
+def test_eight_escapes_against_none_are_significant(tmp_path):
+    script = load_experiment("paired_test1")
+    runs = tmp_path / "runs.csv"
+    runs.write_text("variant,seed,test1_agent,test1_success_pct,solves_all_scenes,escaped\n"
+                    + "".join(f"a,{s},{s}-1,1.3,0,0\nb,{s},{s}-2,30.0,0,1\n" for s in range(8)))
+    result = script.compare(*(script.runs_by_variant(runs)[v] for v in ("a", "b")))
+    assert result["escape_only_other"] == 8 and result["escape_mcnemar_p"] == pytest.approx(2 / 2 ** 8)
