@@ -2,9 +2,10 @@
 summarise_test1.py runs.csv by seed, and for each variant against the baseline counts the seeds
 whose best Test I agent scores higher, lower or the same (the exact sign test on the untied
 ones), and the seeds that solve all three scenes in both, in one only or in neither (McNemar's
-exact test on the discordant ones), and where the file has summarise_test1.py's ``escaped`` column
-the same pairing of the runs that escape the blind driver; with ``--reach PCT``, how many of the paired seeds' best
-Test I agents reach PCT % on each side (counts with 95 % Wilson intervals). Runs on the same
+exact test on the discordant ones), and where the file has summarise_test1.py's ``escaped``
+column the same pairing of the runs that escape the blind driver; with ``--reach PCT``, how many
+of the paired seeds' best Test I agents reach PCT % on each side (counts with 95 % Wilson
+intervals). Runs on the same
 seed start from the same population and face the same evolution roads, so where only a setting
 differs the pairing removes the seed's own luck from the comparison.
 
@@ -67,18 +68,14 @@ def compare(baseline: dict[int, dict], other: dict[int, dict], reach_pct: float 
         "reach_other": sum(other[s]["pct"] >= reach_pct for s in shared)}
     higher = sum(other[s]["pct"] > baseline[s]["pct"] for s in shared)
     lower = sum(other[s]["pct"] < baseline[s]["pct"] for s in shared)
-    only_other = sum(other[s]["solves"] and not baseline[s]["solves"] for s in shared)
-    only_baseline = sum(baseline[s]["solves"] and not other[s]["solves"] for s in shared)
-    both = sum(baseline[s]["solves"] and other[s]["solves"] for s in shared)
+    solves = _paired_counts("solve", [(baseline[s]["solves"], other[s]["solves"]) for s in shared])
+    solves["mcnemar_p"] = solves.pop("solve_mcnemar_p")
     escapes = {}
     if shared and all(side[s].get("escaped") is not None for side in (baseline, other) for s in shared):
         escapes = _paired_counts("escape", [(baseline[s]["escaped"], other[s]["escaped"]) for s in shared])
-    return {**escapes, "seeds": shared, "unpaired": sorted(set(baseline) ^ set(other)),
+    return {"seeds": shared, "unpaired": sorted(set(baseline) ^ set(other)),
             "higher": higher, "lower": lower, "tied": len(shared) - higher - lower,
-            "sign_p": sign_test(higher, lower),
-            "solve_both": both, "solve_only_baseline": only_baseline, "solve_only_other": only_other,
-            "solve_neither": len(shared) - both - only_baseline - only_other,
-            "mcnemar_p": sign_test(only_other, only_baseline), **reached}
+            "sign_p": sign_test(higher, lower), **solves, **escapes, **reached}
 
 
 def _paired_counts(name: str, pairs: list[tuple[bool, bool]]) -> dict:
