@@ -5,9 +5,9 @@ ones), and the seeds that solve all three scenes in both, in one only or in neit
 exact test on the discordant ones), and where the file has summarise_test1.py's ``escaped``
 column the same pairing of the runs that escape the blind driver; with ``--reach PCT``, how many
 of the paired seeds' best Test I agents reach PCT % on each side (counts with 95 % Wilson
-intervals). Runs on the same
-seed start from the same population and face the same evolution roads, so where only a setting
-differs the pairing removes the seed's own luck from the comparison.
+intervals). Runs on the same seed start from the same population and face the same evolution
+roads, so where only a setting differs the pairing removes the seed's own luck from the
+comparison.
 
     C=docs/results/colour-spaces
     python experiments/paired_test1.py $C/summary/runs.csv --baseline high-contrast
