@@ -308,3 +308,18 @@ def test_the_longer_worst_scene_late_campaigns_differ_from_their_config_only_in_
         spec = load_spec(READINGS.parent / spec_name)
         for seed in spec.seeds:
             assert spec.run_config(variant, seed) == dataclasses.replace(one_run, seed=seed, generations=generations)
+
+
+def test_the_reliable_06_fixed_colour_control_runs_reliable_06_but_for_the_perception():
+    """Paired by seed with reliable-0.6's first five runs: the same config but a mix held for life."""
+    from roadevo.campaigns.campaign import load_spec
+
+    reliable_06 = load_config(READINGS.parent / "reliable-0.6.toml")
+    paired = load_spec(READINGS.parent / "reliable-0.6.campaign.toml").seeds
+    spec = load_spec(READINGS.parent / "reliable-0.6-controls.campaign.toml")
+    assert tuple(spec.seeds) == tuple(paired[:5])
+    for seed in spec.seeds:
+        run = spec.run_config("fixed", seed)
+        assert (reliable_06.trial.perception, run.trial.perception) == ("dynamic", "fixed")
+        assert run == dataclasses.replace(
+            reliable_06, seed=seed, trial=dataclasses.replace(reliable_06.trial, perception="fixed"))
