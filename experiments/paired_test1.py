@@ -3,7 +3,9 @@ summarise_test1.py runs.csv by seed, and for each variant against the baseline c
 whose best Test I agent scores higher, lower or the same (the exact sign test on the untied
 ones), and the seeds that solve all three scenes in both, in one only or in neither (McNemar's
 exact test on the discordant ones), and where the file has summarise_test1.py's ``escaped``
-column the same pairing of the runs that escape the blind driver; with ``--reach PCT``, how many
+column the same pairing of the runs that escape the blind driver, and where it has the three
+``test1_sceneN_pct`` columns the same sign test on each best agent's worst scene (the scene
+that decides whether a run solves all three); with ``--reach PCT``, how many
 of the paired seeds' best Test I agents reach PCT % on each side (counts with 95 % Wilson
 intervals). Runs on the same seed start from the same population and face the same evolution
 roads, so where only a setting differs the pairing removes the seed's own luck from the
@@ -25,11 +27,13 @@ from pathlib import Path
 from roadevo.evaluation.outcomes import format_p_value, sign_test, wilson_interval
 
 RUNS_COLUMNS = ("variant", "seed", "test1_agent", "test1_success_pct", "solves_all_scenes")
+SCENE_COLUMNS = ("test1_scene1_pct", "test1_scene2_pct", "test1_scene3_pct")
 
 
 def runs_by_variant(runs_csv: Path) -> dict[str, dict[int, dict]]:
-    """Variant -> seed -> {agent, pct, solves} from summarise_test1.py's runs.csv; a run
-    without a Test I (empty test1_agent) is left out."""
+    """Variant -> seed -> {agent, pct, solves, escaped, worst} from summarise_test1.py's runs.csv
+    (escaped and worst are None where the file lacks their columns); a run without a Test I
+    (empty test1_agent) is left out."""
     if not runs_csv.is_file():
         raise SystemExit(f"{runs_csv}: no such file (expected experiments/summarise_test1.py's runs.csv)")
     variants: dict[str, dict[int, dict]] = {}
@@ -54,8 +58,15 @@ def runs_by_variant(runs_csv: Path) -> dict[str, dict[int, dict]]:
             escaped = row.get("escaped")
             if escaped not in (None, "0", "1"):
                 raise SystemExit(f"{runs_csv}, line {line}: expected an escaped of 0 or 1, got {escaped!r}")
+            worst = None
+            if all(c in row for c in SCENE_COLUMNS):
+                try:
+                    worst = min(float(row[c]) for c in SCENE_COLUMNS)
+                except ValueError:
+                    raise SystemExit(f"{runs_csv}, line {line}: expected a percentage in each of "
+                                     f"{', '.join(SCENE_COLUMNS)}, got {[row[c] for c in SCENE_COLUMNS]}") from None
             runs[seed] = {"agent": row["test1_agent"], "pct": pct, "solves": solves,
-                          "escaped": None if escaped is None else escaped == "1"}
+                          "escaped": None if escaped is None else escaped == "1", "worst": worst}
     return variants
 
 
@@ -66,16 +77,27 @@ def compare(baseline: dict[int, dict], other: dict[int, dict], reach_pct: float 
     reached = {} if reach_pct is None else {
         "reach_baseline": sum(baseline[s]["pct"] >= reach_pct for s in shared),
         "reach_other": sum(other[s]["pct"] >= reach_pct for s in shared)}
-    higher = sum(other[s]["pct"] > baseline[s]["pct"] for s in shared)
-    lower = sum(other[s]["pct"] < baseline[s]["pct"] for s in shared)
+    higher, lower, tied = _paired_order([(baseline[s]["pct"], other[s]["pct"]) for s in shared])
     solves = _paired_counts("solve", [(baseline[s]["solves"], other[s]["solves"]) for s in shared])
     solves["mcnemar_p"] = solves.pop("solve_mcnemar_p")
     escapes = {}
     if shared and all(side[s].get("escaped") is not None for side in (baseline, other) for s in shared):
         escapes = _paired_counts("escape", [(baseline[s]["escaped"], other[s]["escaped"]) for s in shared])
+    worst = {}
+    if shared and all(side[s].get("worst") is not None for side in (baseline, other) for s in shared):
+        w_higher, w_lower, w_tied = _paired_order([(baseline[s]["worst"], other[s]["worst"]) for s in shared])
+        worst = {"worst_higher": w_higher, "worst_lower": w_lower, "worst_tied": w_tied,
+                 "worst_sign_p": sign_test(w_higher, w_lower)}
     return {"seeds": shared, "unpaired": sorted(set(baseline) ^ set(other)),
-            "higher": higher, "lower": lower, "tied": len(shared) - higher - lower,
-            "sign_p": sign_test(higher, lower), **solves, **escapes, **reached}
+            "higher": higher, "lower": lower, "tied": tied,
+            "sign_p": sign_test(higher, lower), **solves, **escapes, **worst, **reached}
+
+
+def _paired_order(pairs: list[tuple[float, float]]) -> tuple[int, int, int]:
+    """Pairs (baseline, other) counted as other higher, lower, the same."""
+    higher = sum(b > a for a, b in pairs)
+    lower = sum(b < a for a, b in pairs)
+    return higher, lower, len(pairs) - higher - lower
 
 
 def _paired_counts(name: str, pairs: list[tuple[bool, bool]]) -> dict:
@@ -129,6 +151,10 @@ def main(argv=None) -> int:
             print(f"escape the blind driver in both {result['escape_both']}, only {args.baseline} "
                   f"{result['escape_only_baseline']}, only {name} {result['escape_only_other']}, neither "
                   f"{result['escape_neither']} (McNemar p = {format_p_value(result['escape_mcnemar_p'])})")
+        if "worst_higher" in result:
+            print(f"best Test I agent's worst scene higher in {result['worst_higher']}, lower in "
+                  f"{result['worst_lower']}, the same in {result['worst_tied']} "
+                  f"(sign test p = {format_p_value(result['worst_sign_p'])})")
         if args.reach is not None:
             counts = [f"{side} {result[key]} of {n} (95 % {100 * lo:.0f}–{100 * hi:.0f} %)" for side, key in
                       ((args.baseline, "reach_baseline"), (name, "reach_other"))

@@ -128,3 +128,27 @@ def test_eight_escapes_against_none_are_significant(tmp_path):
                     + "".join(f"a,{s},{s}-1,1.3,0,0\nb,{s},{s}-2,30.0,0,1\n" for s in range(8)))
     result = script.compare(*(script.runs_by_variant(runs)[v] for v in ("a", "b")))
     assert result["escape_only_other"] == 8 and result["escape_mcnemar_p"] == pytest.approx(2 / 2 ** 8)
+
+
+def test_with_the_scene_columns_the_worst_scenes_pair_too(tmp_path, capsys):
+    script = load_experiment("paired_test1")
+    runs = tmp_path / "runs.csv"
+    runs.write_text("variant,seed,test1_agent,test1_success_pct,solves_all_scenes,"
+                    "test1_scene1_pct,test1_scene2_pct,test1_scene3_pct\n"
+                    "base,1,1-1,60.0,1,70.0,60.0,50.0\nbase,2,2-1,40.0,0,0.0,60.0,60.0\nbase,3,3-1,50.0,0,40.0,50.0,60.0\n"
+                    "new,1,1-2,40.0,0,80.0,40.0,0.0\nnew,2,2-2,30.0,0,30.0,30.0,30.0\nnew,3,3-2,70.0,1,90.0,40.0,80.0\n")
+    result = script.compare(*(script.runs_by_variant(runs)[v] for v in ("base", "new")))
+    # worst scenes: 50 against 0 (lower), 0 against 30 (higher), 40 against 40 (tied), though best Test I
+    # is lower, lower and higher
+    assert (result["worst_higher"], result["worst_lower"], result["worst_tied"]) == (1, 1, 1)
+    assert (result["higher"], result["lower"], result["tied"]) == (1, 2, 0)
+    assert result["worst_sign_p"] == pytest.approx(1.0)
+    assert script.main([str(runs), "--baseline", "base"]) == 0
+    assert "best Test I agent's worst scene higher in 1, lower in 1, the same in 1 (sign test p = 1.000)" in capsys.readouterr().out
+    ok = _runs(tmp_path / "ok.csv", [("base", 1, "1-10", 40.0, 0), ("new", 1, "1-11", 45.0, 0)])
+    assert "worst_higher" not in script.compare(*(script.runs_by_variant(ok)[v] for v in ("base", "new")))
+    bad = tmp_path / "bad.csv"
+    bad.write_text("variant,seed,test1_agent,test1_success_pct,solves_all_scenes,"
+                   "test1_scene1_pct,test1_scene2_pct,test1_scene3_pct\nbase,1,1-1,1.3,0,1.3,,1.3\n")
+    with pytest.raises(SystemExit, match=r"bad.csv, line 2: expected a percentage in each of test1_scene1_pct"):
+        script.runs_by_variant(bad)
