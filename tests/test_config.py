@@ -323,3 +323,18 @@ def test_the_reliable_06_fixed_colour_control_runs_reliable_06_but_for_the_perce
         assert (reliable_06.trial.perception, run.trial.perception) == ("dynamic", "fixed")
         assert run == dataclasses.replace(
             reliable_06, seed=seed, trial=dataclasses.replace(reliable_06.trial, perception="fixed"))
+
+
+def test_the_reliable_fixed_colour_control_runs_the_reliable_config_but_for_the_perception():
+    """Paired by seed with the reliable confirmation's first five runs, at H - L = 0.2."""
+    from roadevo.campaigns.campaign import load_spec
+
+    reliable = load_config(READINGS.parent / "reliable.toml")
+    paired = load_spec(READINGS.parent / "reliable-confirm.campaign.toml")
+    spec = load_spec(READINGS.parent / "reliable-controls.campaign.toml")
+    assert tuple(spec.seeds) == tuple(paired.seeds[:5]) and reliable.environments.scene_contrast == 0.2
+    for seed in spec.seeds:
+        run = spec.run_config("fixed", seed)
+        assert run.trial.perception == "fixed"
+        assert run == dataclasses.replace(
+            paired.run_config("reliable", seed), trial=dataclasses.replace(reliable.trial, perception="fixed"))
