@@ -294,3 +294,30 @@ def test_traced_trials_give_evaluate_genomes_outcomes_and_the_columns_asked_for(
     np.testing.assert_array_equal(success, plain.success[0])
     np.testing.assert_array_equal(kept[..., 0], full[..., alpha])
     assert all(np.isnan(kept[i, n:]).all() and np.isfinite(kept[i, :n]).all() for i, n in enumerate(steps))
+
+
+def test_the_progress_bar_over_agents_ends_on_its_total_without_a_warning(tmp_path, monkeypatch):
+    """Nine trials of one trial per chunk: summing ninths overshoots 1 by rounding
+    (1.0000000000000002), which tqdm warns about; the bar must count whole agent-trials."""
+    import warnings
+
+    d = tmp_path / "run"
+    d.mkdir()
+    (d / "config.toml").write_text("")
+    agents = [Agent(np.full(243, 0.5), f"run-{k}", d, k) for k in range(2)]
+    trials = pe.test1_suite()[:9]
+    shape = (len(agents), len(trials))
+
+    def one_trial_a_chunk(genomes, trials, *args, on_chunk=None, **kwargs):
+        for _ in trials:
+            on_chunk(1)
+        return pe.Outcomes(np.zeros(shape, bool), np.zeros(shape, np.int64), np.zeros(shape), np.zeros(shape, np.int64))
+
+    monkeypatch.setattr(pe, "evaluate_genomes", one_trial_a_chunk)
+    bars = []
+    real_tqdm = pe.tqdm
+    monkeypatch.setattr(pe, "tqdm", lambda *a, **k: bars.append(real_tqdm(*a, **k)) or bars[-1])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        pe.evaluate_agents(agents, trials, progress="Test I")
+    assert bars[0].n == len(agents) == bars[0].total

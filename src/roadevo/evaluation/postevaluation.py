@@ -308,9 +308,19 @@ def evaluate_agents(agents: list[Agent], trials: list, sensor_preset: str | None
         # a group advances all its agents at once: the bar counts fractions of agents
         bar = tqdm(total=len(agents), desc=progress, dynamic_ncols=True,
                    bar_format="{l_bar}{bar}| {n:.1f}/{total_fmt} agents [{elapsed}<{remaining}]")
+    agent_trials_done = 0
+
+    def advance(k: int, m: int) -> None:
+        # counted in whole agent-trials, so the bar ends exactly on its total: summing the
+        # fractions m * k / len(trials) overshoots it by rounding, and tqdm warns
+        nonlocal agent_trials_done
+        agent_trials_done += m * k
+        bar.n = agent_trials_done / len(trials)
+        bar.refresh()
+
     for (settings, camera, texture_seed, scene_contrast), members in groups.items():
         genomes = np.stack([agents[i].genome for i in members])
-        step = (lambda k, m=len(members): bar.update(m * k / len(trials))) if bar else None
+        step = (lambda k, m=len(members): advance(k, m)) if bar else None
         part = evaluate_genomes(genomes, trials, settings, camera, texture_seed, on_chunk=step, scene_contrast=scene_contrast)
         for name in ("success", "tiles_reached", "traversed_pct", "steps"):
             getattr(out, name)[members] = getattr(part, name)
