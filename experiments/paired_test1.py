@@ -80,12 +80,19 @@ def compare(baseline: dict[int, dict], other: dict[int, dict], reach_pct: float 
     higher, lower, tied = _paired_order([(baseline[s]["pct"], other[s]["pct"]) for s in shared])
     solves = _paired_counts("solve", [(baseline[s]["solves"], other[s]["solves"]) for s in shared])
     solves["mcnemar_p"] = solves.pop("solve_mcnemar_p")
+    def pairs_of(key: str) -> list[tuple] | None:
+        """(baseline, other) of an outcome that only some runs.csv files have, or None where
+        any paired run lacks it."""
+        if shared and all(side[s][key] is not None for side in (baseline, other) for s in shared):
+            return [(baseline[s][key], other[s][key]) for s in shared]
+        return None
+
     escapes = {}
-    if shared and all(side[s].get("escaped") is not None for side in (baseline, other) for s in shared):
-        escapes = _paired_counts("escape", [(baseline[s]["escaped"], other[s]["escaped"]) for s in shared])
+    if (escape_pairs := pairs_of("escaped")) is not None:
+        escapes = _paired_counts("escape", escape_pairs)
     worst = {}
-    if shared and all(side[s].get("worst") is not None for side in (baseline, other) for s in shared):
-        w_higher, w_lower, w_tied = _paired_order([(baseline[s]["worst"], other[s]["worst"]) for s in shared])
+    if (worst_pairs := pairs_of("worst")) is not None:
+        w_higher, w_lower, w_tied = _paired_order(worst_pairs)
         worst = {"worst_higher": w_higher, "worst_lower": w_lower, "worst_tied": w_tied,
                  "worst_sign_p": sign_test(w_higher, w_lower)}
     return {"seeds": shared, "unpaired": sorted(set(baseline) ^ set(other)),

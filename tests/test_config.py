@@ -329,12 +329,11 @@ def test_the_reliable_fixed_colour_control_runs_the_reliable_config_but_for_the_
     """Paired by seed with the reliable confirmation's first five runs, at H - L = 0.2."""
     from roadevo.campaigns.campaign import load_spec
 
-    reliable = load_config(READINGS.parent / "reliable.toml")
     paired = load_spec(READINGS.parent / "reliable-confirm.campaign.toml")
     spec = load_spec(READINGS.parent / "reliable-controls.campaign.toml")
-    assert tuple(spec.seeds) == tuple(paired.seeds[:5]) and reliable.environments.scene_contrast == 0.2
+    assert tuple(spec.seeds) == tuple(paired.seeds[:5])
     for seed in spec.seeds:
-        run = spec.run_config("fixed", seed)
-        assert run.trial.perception == "fixed"
-        assert run == dataclasses.replace(
-            paired.run_config("reliable", seed), trial=dataclasses.replace(reliable.trial, perception="fixed"))
+        run, paired_run = spec.run_config("fixed", seed), paired.run_config("reliable", seed)
+        assert (paired_run.trial.perception, run.trial.perception) == ("dynamic", "fixed")
+        assert run.environments.scene_contrast == 0.2
+        assert run == dataclasses.replace(paired_run, trial=dataclasses.replace(paired_run.trial, perception="fixed"))
