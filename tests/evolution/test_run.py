@@ -442,3 +442,69 @@ def test_each_session_that_evolves_a_run_records_its_machine(tmp_path, capsys):
     assert "provenance.json: not a provenance file" in capsys.readouterr().err
     evolve(config_from_dict({**SMALL, "generations": 7}), tmp_path / "straight")
     assert deterministic_columns(run) == deterministic_columns(tmp_path / "straight")  # the record changed nothing
+
+
+# --- one writer per run directory ----------------------------------------------------------------
+
+def _hold_lock_in_another_process(run_dir: Path) -> subprocess.Popen:
+    """A process that takes ``run_dir``'s lock and keeps it until it is killed."""
+    import sys
+    import time
+
+    ready = run_dir / "holder-ready"
+    code = ("import sys, time; from pathlib import Path; from roadevo.evolution.rundir import run_lock\n"
+            "with run_lock(sys.argv[1]):\n    Path(sys.argv[2]).touch()\n    time.sleep(600)\n")
+    holder = subprocess.Popen([sys.executable, "-c", code, str(run_dir), str(ready)])
+    deadline = time.time() + 60
+    while not ready.exists():
+        assert holder.poll() is None and time.time() < deadline, "the lock holder did not start"
+        time.sleep(0.02)
+    ready.unlink()
+    return holder
+
+
+def _files(run_dir: Path) -> dict[str, bytes]:
+    return {p.name: p.read_bytes() for p in sorted(run_dir.iterdir()) if p.is_file()}
+
+
+def test_a_run_written_by_another_process_is_refused_untouched_and_free_once_it_dies(tmp_path):
+    """The thirty-first session started a second campaign on a directory whose run was still
+    being evolved; both wrote seed 205's checkpoints. Now the second is refused."""
+    from roadevo.campaigns.multirun import PlannedRun, execute_run
+    from roadevo.errors import RunDirError
+    from roadevo.evolution.rundir import LOCK_FILE
+
+    cfg = config_from_dict({**SMALL, "generations": 2})
+    run_dir = tmp_path / "r"
+    evolve(cfg, run_dir)
+    assert not (run_dir / LOCK_FILE).exists()  # removed when the run is done
+    holder = _hold_lock_in_another_process(run_dir)
+    try:
+        before = _files(run_dir)
+        assert f"pid {holder.pid} on " in before[LOCK_FILE].decode()
+        refused = f"another process is writing this run \\(pid {holder.pid} on "
+        with pytest.raises(RunDirError, match=refused):
+            evolve(None, run_dir, resume=True, generations=3)
+        with pytest.raises(RunDirError, match=refused):
+            evolve(cfg, tmp_path / "r")
+        planned = PlannedRun(0, "r", cfg.seed, run_dir, config_to_dict(replace(cfg, generations=3)))
+        with pytest.raises(RunDirError, match=refused):
+            execute_run(planned, None, lambda *event: None)
+        assert _files(run_dir) == before
+    finally:
+        holder.kill()
+        holder.wait()
+    assert (run_dir / LOCK_FILE).exists()  # left by the killed holder, no longer locked
+    evolve(None, run_dir, resume=True, generations=3)
+    assert len(deterministic_columns(run_dir)) == 3 and not (run_dir / LOCK_FILE).exists()
+
+
+def test_the_lock_is_shared_by_nested_blocks_of_one_process(tmp_path):
+    from roadevo.evolution.rundir import LOCK_FILE, run_lock
+
+    with run_lock(tmp_path):
+        with run_lock(tmp_path):
+            assert (tmp_path / LOCK_FILE).exists()
+        evolve(config_from_dict({**SMALL, "generations": 1}), tmp_path / "inner")  # another directory, its own lock
+        assert (tmp_path / LOCK_FILE).exists()  # the outer block still holds it
+    assert not (tmp_path / LOCK_FILE).exists()

@@ -105,23 +105,30 @@ def execute_run(run: PlannedRun, generations: int | None, report: Callable) -> R
     repeat after a kill at any point."""
     from roadevo.config import config_from_dict
     from roadevo.evolution.run import evolve
-    from roadevo.evolution.rundir import CONFIG_FILE, GENERATIONS_FILE, read_generations
+    from roadevo.evolution.rundir import CONFIG_FILE, GENERATIONS_FILE, read_generations, require_run_dir, run_lock
 
     cfg = None if run.config is None else config_from_dict(run.config, f"{run.out}")
     resume = cfg is None or (run.out / CONFIG_FILE).exists()
-    if generations is None and resume and cfg is not None:
-        generations = cfg.generations  # a planned run longer than the one on disk extends it
-    before = len(read_generations(run.out)) if resume and (run.out / GENERATIONS_FILE).exists() else 0
-    if generations is not None and 0 < before < generations:
-        keep_stale_post_steps(run.out, before)
-    report("start", run.index)
-    state = evolve(cfg, run.out, resume=resume, generations=generations,
-                   on_generation=lambda rec, total: report("gen", run.index, rec["generation"] + 1, total, rec["best_fitness"]))
-    if run.post is not None:
-        from roadevo.campaigns.post_steps import PostSteps, run_post_steps
+    if cfg is None:
+        require_run_dir(run.out, CONFIG_FILE)
+    else:
+        run.out.mkdir(parents=True, exist_ok=True)
+    # held from the first look at the directory to the last post-step: a second campaign on
+    # the same directory is refused for this run instead of writing it too
+    with run_lock(run.out):
+        if generations is None and resume and cfg is not None:
+            generations = cfg.generations  # a planned run longer than the one on disk extends it
+        before = len(read_generations(run.out)) if resume and (run.out / GENERATIONS_FILE).exists() else 0
+        if generations is not None and 0 < before < generations:
+            keep_stale_post_steps(run.out, before)
+        report("start", run.index)
+        state = evolve(cfg, run.out, resume=resume, generations=generations,
+                       on_generation=lambda rec, total: report("gen", run.index, rec["generation"] + 1, total, rec["best_fitness"]))
+        if run.post is not None:
+            from roadevo.campaigns.post_steps import PostSteps, run_post_steps
 
-        report("post", run.index)
-        run_post_steps(run.out, PostSteps(**run.post))
+            report("post", run.index)
+            run_post_steps(run.out, PostSteps(**run.post))
     report("done", run.index)
     return _summary(run.seed, run.out, state.records)
 

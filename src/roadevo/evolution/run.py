@@ -24,7 +24,7 @@ from roadevo.config import ExperimentConfig, config_to_toml, load_config
 from roadevo.errors import RunDirError
 from roadevo.evolution.rundir import (BEST_GENOMES_FILE, CHECKPOINT_FILE, CONFIG_FILE, GENERATIONS_FILE, RunState,
                                       archived_state, atomic_write_bytes, has_checkpoint, load_checkpoint, read_generations, record_session,
-                                      require_run_dir, save_checkpoint)
+                                      require_run_dir, run_lock, save_checkpoint)
 from roadevo.optim import Optimizer, get_optimizer
 from roadevo.optim.ga_operators import rank
 from roadevo.optim.restarts import restart_due
@@ -151,9 +151,7 @@ def prepare_run_dir(out: Path, cfg: ExperimentConfig | None, resume: bool,
                                   f"the run cannot be resumed exactly (move {out} away to start it again)")
             return saved, initial_state(saved), None
         return saved, load_checkpoint(out, saved), None
-    if cfg is None:
-        raise ValueError("a new run needs a config")
-    if generations is not None:
+    if generations is not None:  # a new run: evolve has checked that it has a config
         cfg = dataclasses.replace(cfg, generations=generations)
     if has_checkpoint(out):
         raise RunDirError(f"{out}: already holds a run; use --resume to continue it or choose another --out")
@@ -168,10 +166,26 @@ def evolve(cfg: ExperimentConfig | None, out: str | Path, resume: bool = False, 
     """Run the evolution of ``cfg`` in directory ``out``, or continue the one there (``resume``;
     ``cfg`` may then be None). ``on_generation(record, total)`` is called after each generation;
     ``on_re_evolve(recorded)``, before an archived run is evolved again to be extended, with the
-    number of its recorded generations. The optimiser is ``cfg.optimizer.name`` (:mod:`roadevo.optim`)."""
+    number of its recorded generations. The optimiser is ``cfg.optimizer.name`` (:mod:`roadevo.optim`).
+    The run directory is locked while it is evolved (:func:`roadevo.evolution.rundir.run_lock`):
+    a second process on the same run is refused before it changes anything."""
     out = Path(out)
     if cfg is not None:
         get_optimizer(cfg.optimizer.name)  # a missing optional library fails before the run directory exists
+    if resume:
+        require_run_dir(out, CONFIG_FILE)
+    elif cfg is None:
+        raise ValueError("a new run needs a config")
+    else:
+        out.mkdir(parents=True, exist_ok=True)
+    with run_lock(out):
+        return _evolve_locked(cfg, out, resume, generations, on_generation, on_re_evolve)
+
+
+def _evolve_locked(cfg: ExperimentConfig | None, out: Path, resume: bool, generations: int | None,
+                   on_generation: Callable[[dict, int], None] | None,
+                   on_re_evolve: Callable[[int], None] | None) -> RunState:
+    """:func:`evolve` once it holds the run directory's lock."""
     cfg, state, recorded = prepare_run_dir(out, cfg, resume, generations)
     replayed = len(recorded.records) if recorded else 0
     if replayed and on_re_evolve:

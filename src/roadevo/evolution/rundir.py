@@ -3,7 +3,8 @@
 A run directory holds ``config.toml`` (the resolved config, written when the run starts),
 ``generations.csv`` (one record per generation), ``best_genomes.npy`` (the best genome of each
 generation), ``checkpoint.npz`` (with the one before it, ``checkpoint.prev.npz``) and
-``provenance.json`` (the machine and libraries of each session that evolved it). A run
+``provenance.json`` (the machine and libraries of each session that evolved it); while a
+process writes the run it holds ``run.lock`` (:func:`run_lock`). A run
 kept small for the repository may hold ``best_genomes.kept.npz`` instead of
 ``best_genomes.npy``: the best genomes of chosen generations only (:func:`keep_best_genomes`),
 since its config.toml evolves all of them again, bit for bit. This
@@ -16,12 +17,14 @@ from __future__ import annotations
 import csv
 import datetime
 import hashlib
+import importlib.util
 import io
 import json
 import os
 import sys
 import zipfile
 import zlib
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -48,6 +51,9 @@ PROVENANCE_FILE = "provenance.json"
 extension), each ``from_generation``, ``started_utc`` and :func:`roadevo.provenance.machine_record`."""
 PROVENANCE_DAMAGED_FILE = "provenance.damaged.json"
 """Where an unreadable provenance file is moved before a new one is begun (said on stderr)."""
+LOCK_FILE = "run.lock"
+"""Locked by the process that writes the run (:func:`run_lock`), with its pid, host and start
+in it; removed when it is done (a killed process leaves it, unlocked and harmless)."""
 RUN_DIR_PREFIX = "seed-"
 """A run directory's name is the prefix and the run's seed (``seed-S``), as ``evolve --runs`` and campaigns name them."""
 
@@ -67,6 +73,77 @@ def require_run_dir(path: str | Path, needs: str = GENERATIONS_FILE) -> Path:
         unsaved = "" if needs == CONFIG_FILE else ", or the run has not saved yet"
         raise RunDirError(f"{p}: no {needs} (not a run directory{unsaved})")
     return p
+
+
+_HAS_FLOCK = importlib.util.find_spec("fcntl") is not None
+_HELD_LOCKS: dict[Path, int] = {}
+"""Run directories this process holds the lock of, with how many nested :func:`run_lock` hold it."""
+
+
+def _try_lock(fd: int) -> bool:
+    import fcntl
+
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        return False
+    return True
+
+
+@contextmanager
+def run_lock(out: str | Path):
+    """Hold run directory ``out``'s lock for the block: RunDirError naming the process that holds
+    it otherwise. Two processes evolving one run (a campaign started twice, a resume beside the
+    run it resumes) would interleave their checkpoints, and neither could be trusted after.
+    The operating system drops the lock when its process dies, so a kill leaves nothing to
+    clean; nested blocks in one process (a campaign's run, then its evolution) share it.
+    Where the system has no ``flock`` (Windows) no lock is taken."""
+    out = Path(out).absolute()
+    if not _HAS_FLOCK:
+        yield
+        return
+    if out in _HELD_LOCKS:
+        _HELD_LOCKS[out] += 1
+        try:
+            yield
+        finally:
+            _HELD_LOCKS[out] -= 1
+        return
+    path = out / LOCK_FILE
+    while True:
+        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+        if not _try_lock(fd):
+            os.lseek(fd, 0, os.SEEK_SET)
+            holder = os.read(fd, 1000).decode(errors="replace").strip() or "pid unknown"
+            os.close(fd)
+            raise RunDirError(f"{out}: another process is writing this run ({holder}; lock {path}); wait for it "
+                              f"to finish or stop it, then run this again")
+        try:
+            same = os.path.samestat(os.fstat(fd), os.stat(path))
+        except FileNotFoundError:
+            same = False
+        if same:
+            break
+        os.close(fd)  # its holder removed the file as we opened it: lock the one now there
+    started = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
+    os.ftruncate(fd, 0)
+    os.write(fd, f"pid {os.getpid()} on {_host()}, since {started}\n".encode())
+    _HELD_LOCKS[out] = 1
+    try:
+        yield
+    finally:
+        del _HELD_LOCKS[out]
+        try:
+            os.unlink(path)  # while still locked: a process that opened the old file then retries on a new one
+        except FileNotFoundError:
+            pass  # the block moved or removed the run directory itself
+        os.close(fd)
+
+
+def _host() -> str:
+    import socket
+
+    return socket.gethostname()
 
 
 @dataclass
