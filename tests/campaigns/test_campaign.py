@@ -332,3 +332,47 @@ def test_help(capsys):
     assert e.value.code == 0
     text = capsys.readouterr().out
     assert all(w in text for w in ["[variants.grey.trial]", "--ray", "--workers", "aggregate.md", "resumes"])
+
+
+def test_sigterm_to_a_campaign_stops_its_workers_and_a_second_campaign_is_refused_meanwhile(tmp_path):
+    """The thirty-first session SIGTERMed a background campaign: its driver died, its two
+    workers went on, and a second campaign started on the directory wrote a run beside one.
+    Now a second campaign is refused for the held runs, and SIGTERM takes the workers down too
+    (each run's lock is free once the driver has exited)."""
+    import signal
+    import time
+
+    from roadevo.errors import RunDirError
+    from roadevo.evolution.rundir import LOCK_FILE, run_lock
+
+    spec = {**SPEC, "base": {**BASE, "generations": 100_000, "run": {"checkpoint_seconds": 1.0}},
+            "variants": {"dynamic": {}}}
+    spec_file = write_spec(tmp_path / "c.toml", spec)
+    out = tmp_path / "c"
+    driver = subprocess.Popen(roadevo_command("campaign", str(spec_file), "--out", str(out), "--workers", "2",
+                                              "--threads", "1", "--quiet"),
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    locks = [out / "dynamic" / f"seed-{s}" / LOCK_FILE for s in (4, 5)]
+    deadline = time.time() + 120
+    while not all(lock.exists() and lock.read_text() for lock in locks):
+        assert driver.poll() is None and time.time() < deadline, "the campaign's workers did not start"
+        time.sleep(0.05)
+    try:
+        second = subprocess.run(roadevo_command("campaign", str(spec_file), "--out", str(out), "--workers", "1", "--quiet"),
+                                capture_output=True, text=True, timeout=120)
+        assert second.returncode == 2
+        assert "2 of 2 runs failed" in second.stderr  # each named when it fails and again at the end
+        for seed in (4, 5):
+            assert f"seed-{seed}: another process is writing this run (pid " in second.stderr
+        for lock in locks:
+            with pytest.raises(RunDirError, match="another process is writing this run"):
+                with run_lock(lock.parent):
+                    pass
+    finally:
+        driver.send_signal(signal.SIGTERM)
+        _, stderr = driver.communicate(timeout=60)
+    assert driver.returncode == 128 + signal.SIGTERM
+    assert "terminated (SIGTERM)" in stderr
+    for lock in locks:
+        with run_lock(lock.parent):  # its worker is gone
+            pass
