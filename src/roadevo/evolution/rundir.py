@@ -21,6 +21,7 @@ import importlib.util
 import io
 import json
 import os
+import socket
 import sys
 import zipfile
 import zlib
@@ -76,8 +77,8 @@ def require_run_dir(path: str | Path, needs: str = GENERATIONS_FILE) -> Path:
 
 
 _HAS_FLOCK = importlib.util.find_spec("fcntl") is not None
-_HELD_LOCKS: dict[Path, int] = {}
-"""Run directories this process holds the lock of, with how many nested :func:`run_lock` hold it."""
+_HELD_LOCKS: set[Path] = set()
+"""Run directories whose lock this process holds (a nested :func:`run_lock` of one of them takes nothing)."""
 
 
 def _try_lock(fd: int) -> bool:
@@ -99,15 +100,8 @@ def run_lock(out: str | Path):
     clean; nested blocks in one process (a campaign's run, then its evolution) share it.
     Where the system has no ``flock`` (Windows) no lock is taken."""
     out = Path(out).absolute()
-    if not _HAS_FLOCK:
+    if not _HAS_FLOCK or out in _HELD_LOCKS:
         yield
-        return
-    if out in _HELD_LOCKS:
-        _HELD_LOCKS[out] += 1
-        try:
-            yield
-        finally:
-            _HELD_LOCKS[out] -= 1
         return
     path = out / LOCK_FILE
     while True:
@@ -127,23 +121,17 @@ def run_lock(out: str | Path):
         os.close(fd)  # its holder removed the file as we opened it: lock the one now there
     started = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
     os.ftruncate(fd, 0)
-    os.write(fd, f"pid {os.getpid()} on {_host()}, since {started}\n".encode())
-    _HELD_LOCKS[out] = 1
+    os.write(fd, f"pid {os.getpid()} on {socket.gethostname()}, since {started}\n".encode())
+    _HELD_LOCKS.add(out)
     try:
         yield
     finally:
-        del _HELD_LOCKS[out]
+        _HELD_LOCKS.discard(out)
         try:
             os.unlink(path)  # while still locked: a process that opened the old file then retries on a new one
         except FileNotFoundError:
             pass  # the block moved or removed the run directory itself
         os.close(fd)
-
-
-def _host() -> str:
-    import socket
-
-    return socket.gethostname()
 
 
 @dataclass
