@@ -366,7 +366,7 @@ def test_sigterm_to_a_campaign_stops_its_workers_and_a_second_campaign_is_refuse
             assert f"seed-{seed}: another process is writing this run (pid " in second.stderr
         for lock in locks:
             with pytest.raises(RunDirError, match="another process is writing this run"):
-                with run_lock(lock.parent):
+                with run_lock(lock.parent, create=True):
                     pass
     finally:
         driver.send_signal(signal.SIGTERM)
@@ -374,5 +374,5 @@ def test_sigterm_to_a_campaign_stops_its_workers_and_a_second_campaign_is_refuse
     assert driver.returncode == 128 + signal.SIGTERM
     assert "terminated (SIGTERM)" in stderr
     for lock in locks:
-        with run_lock(lock.parent):  # its worker is gone
+        with run_lock(lock.parent, create=True):  # its worker is gone
             pass

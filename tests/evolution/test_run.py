@@ -2,6 +2,8 @@ import csv
 import math
 import shutil
 import subprocess
+import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -448,12 +450,9 @@ def test_each_session_that_evolves_a_run_records_its_machine(tmp_path, capsys):
 
 def _hold_lock_in_another_process(run_dir: Path) -> subprocess.Popen:
     """A process that takes ``run_dir``'s lock and keeps it until it is killed."""
-    import sys
-    import time
-
     ready = run_dir / "holder-ready"
     code = ("import sys, time; from pathlib import Path; from roadevo.evolution.rundir import run_lock\n"
-            "with run_lock(sys.argv[1]):\n    Path(sys.argv[2]).touch()\n    time.sleep(600)\n")
+            "with run_lock(sys.argv[1], create=False):\n    Path(sys.argv[2]).touch()\n    time.sleep(600)\n")
     holder = subprocess.Popen([sys.executable, "-c", code, str(run_dir), str(ready)])
     deadline = time.time() + 60
     while not ready.exists():
@@ -502,8 +501,8 @@ def test_a_run_written_by_another_process_is_refused_untouched_and_free_once_it_
 def test_the_lock_is_shared_by_nested_blocks_of_one_process(tmp_path):
     from roadevo.evolution.rundir import LOCK_FILE, run_lock
 
-    with run_lock(tmp_path):
-        with run_lock(tmp_path):
+    with run_lock(tmp_path, create=True):
+        with run_lock(tmp_path, create=True):
             assert (tmp_path / LOCK_FILE).exists()
         evolve(config_from_dict({**SMALL, "generations": 1}), tmp_path / "inner")  # another directory, its own lock
         assert (tmp_path / LOCK_FILE).exists()  # the outer block still holds it

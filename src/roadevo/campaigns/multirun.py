@@ -105,17 +105,13 @@ def execute_run(run: PlannedRun, generations: int | None, report: Callable) -> R
     repeat after a kill at any point."""
     from roadevo.config import config_from_dict
     from roadevo.evolution.run import evolve
-    from roadevo.evolution.rundir import CONFIG_FILE, GENERATIONS_FILE, read_generations, require_run_dir, run_lock
+    from roadevo.evolution.rundir import CONFIG_FILE, GENERATIONS_FILE, read_generations, run_lock
 
     cfg = None if run.config is None else config_from_dict(run.config, f"{run.out}")
     resume = cfg is None or (run.out / CONFIG_FILE).exists()
-    if cfg is None:
-        require_run_dir(run.out, CONFIG_FILE)
-    else:
-        run.out.mkdir(parents=True, exist_ok=True)
     # held from the first look at the directory to the last post-step: a second campaign on
     # the same directory is refused for this run instead of writing it too
-    with run_lock(run.out):
+    with run_lock(run.out, create=cfg is not None):
         if generations is None and resume and cfg is not None:
             generations = cfg.generations  # a planned run longer than the one on disk extends it
         before = len(read_generations(run.out)) if resume and (run.out / GENERATIONS_FILE).exists() else 0

@@ -24,7 +24,7 @@ from roadevo.config import ExperimentConfig, config_to_toml, load_config
 from roadevo.errors import RunDirError
 from roadevo.evolution.rundir import (BEST_GENOMES_FILE, CHECKPOINT_FILE, CONFIG_FILE, GENERATIONS_FILE, RunState,
                                       archived_state, atomic_write_bytes, has_checkpoint, load_checkpoint, read_generations, record_session,
-                                      require_run_dir, run_lock, save_checkpoint)
+                                      run_lock, save_checkpoint)
 from roadevo.optim import Optimizer, get_optimizer
 from roadevo.optim.ga_operators import rank
 from roadevo.optim.restarts import restart_due
@@ -120,8 +120,7 @@ def prepare_run_dir(out: Path, cfg: ExperimentConfig | None, resume: bool,
     is evolved again from generation 0, and each re-evolved generation must equal its record
     (a run is a pure function of its config) before the new generations are added."""
     cfg_path = out / CONFIG_FILE
-    if resume:
-        require_run_dir(out, CONFIG_FILE)
+    if resume:  # a run directory: evolve's run_lock has checked
         saved = load_config(cfg_path)
         if cfg is not None and dataclasses.replace(cfg, generations=saved.generations) != saved:
             raise RunDirError(f"{out}: the run was started with another config; resume it without --config/--seed")
@@ -155,7 +154,6 @@ def prepare_run_dir(out: Path, cfg: ExperimentConfig | None, resume: bool,
         cfg = dataclasses.replace(cfg, generations=generations)
     if has_checkpoint(out):
         raise RunDirError(f"{out}: already holds a run; use --resume to continue it or choose another --out")
-    out.mkdir(parents=True, exist_ok=True)
     atomic_write_bytes(cfg_path, config_to_toml(cfg).encode())
     return cfg, initial_state(cfg), None
 
@@ -172,13 +170,9 @@ def evolve(cfg: ExperimentConfig | None, out: str | Path, resume: bool = False, 
     out = Path(out)
     if cfg is not None:
         get_optimizer(cfg.optimizer.name)  # a missing optional library fails before the run directory exists
-    if resume:
-        require_run_dir(out, CONFIG_FILE)
-    elif cfg is None:
+    if not resume and cfg is None:
         raise ValueError("a new run needs a config")
-    else:
-        out.mkdir(parents=True, exist_ok=True)
-    with run_lock(out):
+    with run_lock(out, create=not resume):
         return _evolve_locked(cfg, out, resume, generations, on_generation, on_re_evolve)
 
 

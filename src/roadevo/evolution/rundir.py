@@ -92,14 +92,21 @@ def _try_lock(fd: int) -> bool:
 
 
 @contextmanager
-def run_lock(out: str | Path):
+def run_lock(out: str | Path, *, create: bool):
     """Hold run directory ``out``'s lock for the block: RunDirError naming the process that holds
     it otherwise. Two processes evolving one run (a campaign started twice, a resume beside the
     run it resumes) would interleave their checkpoints, and neither could be trusted after.
     The operating system drops the lock when its process dies, so a kill leaves nothing to
     clean; nested blocks in one process (a campaign's run, then its evolution) share it.
-    Where the system has no ``flock`` (Windows) no lock is taken."""
+    Where the system has no ``flock`` (Windows) no lock is taken.
+
+    ``create``: the directory of a new run is made when missing; otherwise ``out`` must be a
+    run directory already (:func:`require_run_dir`, for its config.toml)."""
     out = Path(out).absolute()
+    if create:
+        out.mkdir(parents=True, exist_ok=True)
+    else:
+        require_run_dir(out, CONFIG_FILE)
     if not _HAS_FLOCK or out in _HELD_LOCKS:
         yield
         return
