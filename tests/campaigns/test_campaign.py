@@ -376,3 +376,56 @@ def test_sigterm_to_a_campaign_stops_its_workers_and_a_second_campaign_is_refuse
     for lock in locks:
         with run_lock(lock.parent, create=True):  # its worker is gone
             pass
+
+
+@pytest.mark.parametrize("how", ["SIGKILL", "SIGTERM"])
+def test_workers_end_with_their_driver_when_it_dies_without_cleaning_up(tmp_path, how):
+    """A driver that dies without closing its pool (SIGKILL, as the out-of-memory killer sends;
+    SIGTERM to a script that calls run_campaign, where roadevo installs no handler) used to
+    leave its workers evolving their runs, orphaned. They now watch the driver and end with it:
+    each run's lock is soon free."""
+    import os
+    import signal
+    import sys
+    import time
+
+    from roadevo.errors import RunDirError
+    from roadevo.evolution.rundir import LOCK_FILE, run_lock
+
+    spec = {**SPEC, "base": {**BASE, "generations": 100_000, "run": {"checkpoint_seconds": 1.0}},
+            "variants": {"dynamic": {}}}
+    spec_file = write_spec(tmp_path / "c.toml", spec)
+    out = tmp_path / "c"
+    script = ("import sys\nfrom roadevo.campaigns.campaign import load_spec, run_campaign\n"
+              "from roadevo.campaigns.multirun import Backend\n"
+              "run_campaign(load_spec(sys.argv[1]), sys.argv[2], Backend(workers=2, threads=1), quiet=True)\n")
+    log = (tmp_path / "driver.log").open("w")  # not a pipe: orphaned workers would hold it open
+    driver = subprocess.Popen([sys.executable, "-c", script, str(spec_file), str(out)], stdout=log, stderr=log)
+    locks = [out / "dynamic" / f"seed-{s}" / LOCK_FILE for s in (4, 5)]
+    deadline = time.time() + 120
+    try:
+        while not all(lock.exists() and lock.read_text() for lock in locks):
+            assert driver.poll() is None and time.time() < deadline, "the campaign's workers did not start"
+            time.sleep(0.05)
+    finally:
+        driver.send_signal(getattr(signal, how))
+        driver.wait(timeout=60)
+        log.close()
+    assert driver.returncode == -getattr(signal, how)  # died of the signal: nothing of it closed the pool
+    holders = [int(lock.read_text().split()[1]) for lock in locks if lock.exists()]  # "pid N on HOST, since ..."
+    try:
+        for lock in locks:
+            deadline = time.time() + 30
+            while True:
+                try:
+                    with run_lock(lock.parent, create=True):
+                        break
+                except RunDirError:
+                    assert time.time() < deadline, f"{lock.parent}: its worker outlived the driver"
+                    time.sleep(0.2)
+    finally:
+        for pid in holders:  # on failure, leave no orphan evolving beside the rest of the tests
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass

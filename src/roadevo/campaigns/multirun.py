@@ -18,9 +18,11 @@ reason configs travel to workers as plain dicts.
 from __future__ import annotations
 
 import multiprocessing
+import multiprocessing.connection
 import os
 import queue as queue_module
 import sys
+import threading
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Callable
@@ -146,11 +148,25 @@ def keep_stale_post_steps(run_dir: Path, generations: int) -> None:
 _progress_queue = None
 
 
+WORKER_ORPHANED_EXIT = 3
+"""The exit status of a local worker that ended because its driver had died."""
+
+
+def _end_with_the_driver() -> None:
+    # A driver killed before its pool's `with` block closes (SIGKILL, or SIGTERM to a library
+    # caller's script, where roadevo sets no handler) left its workers running, writing their
+    # runs with nobody to take their results. The driver's end closes the pipe behind this
+    # process's parent sentinel; ending at once is as safe as any kill (checkpoints are atomic).
+    multiprocessing.connection.wait([multiprocessing.parent_process().sentinel])
+    os._exit(WORKER_ORPHANED_EXIT)
+
+
 def _init_worker(progress_queue, threads: int) -> None:
     global _progress_queue
     os.environ["NUMBA_NUM_THREADS"] = str(threads)  # before any roadevo module imports numba in this process
     os.environ["OPENBLAS_NUM_THREADS"] = os.environ["OMP_NUM_THREADS"] = str(threads)  # and NumPy's BLAS (CMA-ES)
     _progress_queue = progress_queue
+    threading.Thread(target=_end_with_the_driver, name="roadevo-driver-watch", daemon=True).start()
 
 
 def _run_worker(run: PlannedRun, generations: int | None) -> RunSummary:
