@@ -9,7 +9,7 @@ from helpers import straight_driver_genome
 from roadevo.analysis import tables
 from roadevo.cli.main import main
 from roadevo.config import config_from_dict
-from roadevo.errors import TextureError
+from roadevo.errors import TextureError, UsageError
 from roadevo.evaluation.agents import load_agent
 from roadevo.evolution.run import evolve
 
@@ -63,7 +63,7 @@ def test_test1_records_the_suites_tile_angle_reading_and_takes_another_on_reques
     monkeypatch.setattr(postevaluation_files, "test1_suite", lambda **kw: asked.append(kw) or suite(**kw))
     out = tmp_path / "absolute"
     assert main(["test1", str(tiny_run), "--top", "1", "--tile-angles", "absolute", "--out", str(out), "--quiet"]) == 0
-    assert asked == [{"tile_angles": "absolute"}]  # the trials themselves are drawn by the asked reading
+    assert asked == [{"seed": 2013, "tile_angles": "absolute"}]  # the trials themselves are drawn by the asked reading
     assert json.loads((out / "postevaluation.json").read_text())["tile_angles"] == "absolute"
     assert len(_rows(out / "test1.csv")) == 225
 
@@ -84,6 +84,31 @@ def test_test1_records_the_runs_scene_contrast_and_takes_another_on_request(tiny
     with pytest.raises(TextureError, match=r"scene contrast 1.5: expected H - L in \[0, 1\]"):
         postevaluation_files.run_test1([tiny_run], 1, tmp_path / "never", quiet=True, scene_contrast=1.5)
     assert asked == [0.6] and not (tmp_path / "never").exists()  # refused before any work
+
+
+def test_another_suite_seed_gives_a_fresh_suite_of_the_same_design_and_is_recorded(tiny_run, test1_out, test2_out, tmp_path):
+    from roadevo.analysis import postevaluation_files
+
+    assert json.loads((test1_out / "postevaluation.json").read_text())["suite_seed"] == 2013
+    assert json.loads((test2_out / "postevaluation.json").read_text())["suite_seed"] == 2013
+    out = tmp_path / "fresh"
+    assert main(["test1", str(tiny_run), "--top", "2", "--suite-seed", "2014", "--out", str(out), "--quiet"]) == 0
+    assert json.loads((out / "postevaluation.json").read_text())["suite_seed"] == 2014
+    default, fresh = _rows(test1_out / "test1.csv"), _rows(out / "test1.csv")
+    design = ("agent", "trial", "scene", "road_kind", "bound_or_angle", "first", "heading")
+    assert [[r[k] for k in design] for r in fresh] == [[r[k] for k in design] for r in default]
+    # the constant bends and the straight road are the same roads; the random roads and the noise are new
+    same = [r == s for r, s in zip(default, fresh)]
+    assert not all(same)
+    out2 = tmp_path / "fresh-test2"
+    assert main(["test2", f"{tiny_run}:1", "--roads", "1", "--suite-seed", "2014", "--out", str(out2), "--quiet"]) == 0
+    assert json.loads((out2 / "postevaluation.json").read_text())["suite_seed"] == 2014
+    for bad in (-1, 1.5, True):
+        with pytest.raises(UsageError, match=rf"suite seed: expected an integer >= 0 \(default 2013\), got {bad!r}"):
+            postevaluation_files.run_test1([tiny_run], 1, tmp_path / "never", quiet=True, suite_seed=bad)
+        with pytest.raises(UsageError, match="suite seed: expected an integer >= 0"):
+            postevaluation_files.run_test2([str(tiny_run)], 1, tmp_path / "never", quiet=True, suite_seed=bad)
+    assert not (tmp_path / "never").exists()  # refused before any work
 
 
 def test_test1_writes_trials_table2_and_figure4(test1_out):
@@ -179,6 +204,7 @@ def test_report_of_a_straight_driver_run_without_test_results(tmp_path, monkeypa
     (["test2", "{empty}/nothing.npy"], "no such run directory or genome file"),
     (["test2", "{run}:7"], "generation 7 not in the run"),
     (["test2", "{run}", "--roads", "0"], "at least one road"),
+    (["test1", "{run}", "--suite-seed", "-1"], "suite seed: expected an integer >= 0 (default 2013), got -1"),
     (["test2", "{run}:1", "{run}:1"], "both labelled '3-1'"),
     (["report", "{empty}"], "no generations.csv (not a run directory"),
     (["report", "{empty}/nothing"], "nothing: no such run directory"),
@@ -192,8 +218,8 @@ def test_bad_input_is_refused_with_the_file_named(tiny_run, tmp_path, capsys, ar
 
 
 @pytest.mark.parametrize("command, words", [
-    ("test1", ["225 trials", "penultimate", "FAILED trials", "--top"]),
-    ("test2", ["RUN_DIR:GEN", "2250 trials", "--roads"]),
+    ("test1", ["225 trials", "penultimate", "FAILED trials", "--top", "--suite-seed", "2013"]),
+    ("test2", ["RUN_DIR:GEN", "2250 trials", "--roads", "--suite-seed"]),
     ("report", ["50 %", "--test1"]),
 ])
 def test_help(capsys, command, words):

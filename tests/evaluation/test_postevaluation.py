@@ -126,6 +126,19 @@ def test_suites_are_fixed_by_their_seed_and_not_evolutions_roads():
     assert not np.allclose(evolution.centres, suite.centres)
 
 
+def test_another_suite_seed_redraws_only_the_random_roads_and_the_noise():
+    a, b = pe.test1_suite(), pe.test1_suite(seed=pe.DEFAULT_SUITE_SEED + 1)
+    design = [(t.index, t.road_kind, t.bound_or_angle, t.first, t.scene, t.heading_deg) for t in a]
+    assert [(t.index, t.road_kind, t.bound_or_angle, t.first, t.scene, t.heading_deg) for t in b] == design
+    for x, y in zip(a, b):
+        assert np.array_equal(x.road.centres, y.road.centres) == (x.road_kind != "random")
+        assert x.noise_seed != y.noise_seed
+    for bad in (-1, 2.0, "7", True):
+        with pytest.raises(UsageError, match="suite seed: expected an integer >= 0"):
+            pe.check_suite_seed(bad)
+    assert pe.check_suite_seed(np.int64(5)) == 5
+
+
 def test_test2_suite_holds_exactly_the_papers_trials():
     trials = pe.test2_suite()
     assert len(trials) == 2250

@@ -14,8 +14,8 @@ from roadevo.analysis import figures, tables
 from roadevo.errors import OutputError
 from roadevo.evaluation.agents import Agent
 from roadevo.provenance import machine_record
-from roadevo.evaluation.postevaluation import (TEST1_COLUMNS, TEST2_COLUMNS, TEST2_ROADS, TEST2_SENSOR_PRESET, check_unique_labels,
-                                               evaluate_agents, parse_agent_spec, select_test1_agents, suite_tile_angles,
+from roadevo.evaluation.postevaluation import (DEFAULT_SUITE_SEED, TEST1_COLUMNS, TEST2_COLUMNS, TEST2_ROADS, TEST2_SENSOR_PRESET,
+                                               check_suite_seed, check_unique_labels, evaluate_agents, parse_agent_spec, select_test1_agents, suite_tile_angles,
                                                test1_suite, test2_suite, trial_rows)
 from roadevo.scene.texture import scene_high_low
 
@@ -67,11 +67,16 @@ def test1_agents(spec: str | Path, top: int) -> list[Agent]:
 
 
 def run_test1(run_dirs: list[str | Path], top: int = 100, out: str | Path = "test1", sensor_preset: str | None = None,
-              quiet: bool = False, tile_angles: str | None = None, scene_contrast: float | None = None) -> Test1Files:
+              quiet: bool = False, tile_angles: str | None = None, scene_contrast: float | None = None,
+              suite_seed: int = DEFAULT_SUITE_SEED) -> Test1Files:
     """Test I of the ``top`` agents of each run (or of single agents, :func:`test1_agents`): test1.csv,
     Table 2 (Markdown + CSV), Figure 4 (PNG + CSV).
     ``tile_angles``: the reading of the random roads' angles (None: the one the runs share);
-    ``scene_contrast``: H − L of the colour scenes for every agent (None: each run's own)."""
+    ``scene_contrast``: H − L of the colour scenes for every agent (None: each run's own);
+    ``suite_seed``: the seed of the suite's random roads and noise (another than the default
+    gives a fresh suite of the same design: agents chosen on one suite, scored on trials they
+    were not chosen on)."""
+    check_suite_seed(suite_seed)
     if scene_contrast is not None:
         scene_high_low(scene_contrast)  # out of range: a TextureError before any work
     started = time.perf_counter()
@@ -79,13 +84,13 @@ def run_test1(run_dirs: list[str | Path], top: int = 100, out: str | Path = "tes
     check_unique_labels(agents)
     out = _prepare_out(out)
     tile_angles = suite_tile_angles(agents) if tile_angles is None else tile_angles
-    trials = test1_suite(tile_angles=tile_angles)
+    trials = test1_suite(seed=suite_seed, tile_angles=tile_angles)
     outcomes = evaluate_agents(agents, trials, sensor_preset, progress=None if quiet else "Test I", scene_contrast=scene_contrast)
     rows = trial_rows(agents, trials, outcomes)
     files = write_test1_tables(rows, out)
     tables.write_dicts(files.trials_csv, rows, TEST1_COLUMNS)
     write_settings(out, "I", agents, len(trials), sensor_preset, seconds=time.perf_counter() - started, top=top,
-                   tile_angles=tile_angles, scene_contrast=scene_contrast)
+                   tile_angles=tile_angles, scene_contrast=scene_contrast, suite_seed=suite_seed)
     return files
 
 
@@ -110,14 +115,16 @@ class Test2Files:
 
 
 def run_test2(agent_specs: list[str], n_roads: int = TEST2_ROADS, out: str | Path = "test2",
-              sensor_preset: str | None = TEST2_SENSOR_PRESET, quiet: bool = False) -> Test2Files:
+              sensor_preset: str | None = TEST2_SENSOR_PRESET, quiet: bool = False,
+              suite_seed: int = DEFAULT_SUITE_SEED) -> Test2Files:
     """Test II of each agent: test2.csv and Figure 6 (PNG + CSV). ``sensor_preset``: None for
-    each run's own; by default :data:`TEST2_SENSOR_PRESET`."""
+    each run's own; by default :data:`TEST2_SENSOR_PRESET`. ``suite_seed``: as :func:`run_test1`'s."""
+    check_suite_seed(suite_seed)
     started = time.perf_counter()
     agents = [parse_agent_spec(s) for s in agent_specs]
     check_unique_labels(agents)
     tile_angles = suite_tile_angles(agents)
-    trials = test2_suite(n_roads, tile_angles=tile_angles)
+    trials = test2_suite(n_roads, seed=suite_seed, tile_angles=tile_angles)
     out = _prepare_out(out)
     outcomes = evaluate_agents(agents, trials, sensor_preset, progress=None if quiet else "Test II")
     rows = trial_rows(agents, trials, outcomes)
@@ -127,5 +134,5 @@ def run_test2(agent_specs: list[str], n_roads: int = TEST2_ROADS, out: str | Pat
     tables.write_dicts(files.figure6_csv, fig6)
     figures.figure6(fig6, files.figure6_png)
     write_settings(out, "II", agents, len(trials), sensor_preset, seconds=time.perf_counter() - started, roads_per_pair=n_roads,
-                   tile_angles=tile_angles)
+                   tile_angles=tile_angles, suite_seed=suite_seed)
     return files

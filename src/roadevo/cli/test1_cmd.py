@@ -6,6 +6,7 @@ import argparse
 from pathlib import Path
 
 from roadevo.camera.sensor import PRESETS
+from roadevo.evaluation.postevaluation import DEFAULT_SUITE_SEED
 from roadevo.scene.road import TILE_ANGLE_READINGS
 
 EPILOG = """\
@@ -16,7 +17,7 @@ constant bends of 20, 30, 40 degrees per tile (one starting left, one right; the
 reverses once the turn since the last reversal reaches 110 degrees) and one straight road;
 each in the 3 colour scenes (at the run's environments.scene_contrast, or at --scene-contrast),
 from 5 start headings (-45, -22.5, 0, 22.5, 45 degrees from the first tile) = 225 trials, the
-same for every agent (fixed seed, disjoint from evolution's). A trial lasts up to 200 s (1000 steps of
+same for every agent (fixed by --suite-seed, disjoint from evolution's). A trial lasts up to 200 s (1000 steps of
 the paper's 0.2 s; a run with another control step keeps the 200 s) and
 succeeds when the robot reaches the penultimate tile. Each agent is run with its run's
 settings from config.toml (perception included: a 'grey' or 'fixed' run is tested as such).
@@ -28,7 +29,7 @@ Outputs in --out:
                 (mean and population std of the % of tiles traversed over FAILED trials)
   figure4.png/.csv  success of the best agent of each run by scene, road shape, heading
   postevaluation.json  what made them: version, agents, trials, sensor preset, tile angles,
-                scene contrast (null: each run's own); its seconds
+                scene contrast (null: each run's own), suite seed; its seconds
 
 examples:
   roadevo test1 runs/seed-2 runs/seed-6 --out results/test1
@@ -36,6 +37,7 @@ examples:
   roadevo test1 runs/seed-6:1802 --sensor-preset precise --out results/test1-6-1802
   roadevo test1 runs/absolute-seed-1 --tile-angles cumulative --out results/test1-cumulative
   roadevo test1 runs/high-contrast-seed-1 --scene-contrast 0.2 --out results/test1-at-0.2
+  roadevo test1 runs/seed-6:1802 --suite-seed 2014 --out results/test1-6-1802-fresh
 """
 
 
@@ -60,6 +62,9 @@ def register(sub) -> None:
     p.add_argument("--scene-contrast", type=float, metavar="C",
                    help="H - L of Table 1's colour scenes, in [0, 1], for every agent instead of each run's own "
                    "environments.scene_contrast: tests agents in scenes harder or easier than those they evolved in")
+    p.add_argument("--suite-seed", type=int, default=DEFAULT_SUITE_SEED, metavar="N",
+                   help="seed of the suite's random roads and noise (default: %(default)s, the suite of every result in docs/): "
+                   "another gives a fresh suite of the same design, to score agents on trials they were not chosen on")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
@@ -68,7 +73,7 @@ def run(args) -> int:
     from roadevo.analysis.postevaluation_files import run_test1
 
     files = run_test1(args.run_dirs, args.top, args.out, args.sensor_preset, args.quiet, tile_angles=args.tile_angles,
-                      scene_contrast=args.scene_contrast)
+                      scene_contrast=args.scene_contrast, suite_seed=args.suite_seed)
     if not args.quiet:
         print(f"wrote {files.trials_csv}, {files.table2_md}, {files.table2_csv}, {files.figure4_png}, {files.figure4_csv}")
     return 0

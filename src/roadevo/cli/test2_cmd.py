@@ -6,6 +6,7 @@ import argparse
 from pathlib import Path
 
 from roadevo.camera.sensor import PRESETS
+from roadevo.evaluation.postevaluation import DEFAULT_SUITE_SEED
 
 EPILOG = """\
 AGENT is a run directory (its fittest generation's best individual), RUN_DIR:GEN (the best
@@ -13,7 +14,7 @@ individual of generation GEN) or a genome file (.npy, or .json list of 243 numbe
 
 Trials: each of the 30 ordered (road, ground) pairs of the six textures G (grass), S (sand),
 B (blue asphalt), T1, T2, T3 (asphalt 1-3) on ROADS evolution-style roads (20 tiles, turns
-within ±20 degrees, first bend alternating left and right; fixed seed), start heading 0:
+within ±20 degrees, first bend alternating left and right; fixed by --suite-seed), start heading 0:
 30 x 75 = 2250 trials per agent by default. No channel is replaced by noise. A trial lasts
 up to 200 s (1000 steps of 0.2 s) and succeeds when the robot reaches the penultimate tile. Run agents use
 their run's settings from config.toml; genome files the default settings. The fast sensor
@@ -25,7 +26,7 @@ Outputs in --out:
   figure6.png/.csv  per texture pair and agent a bar labelled AGENT/A/B: its dark part is the
                     success with A as road on B as ground, its light part the reverse, each
                     as a share of the pair's 2 x ROADS trials
-  postevaluation.json  what made them: version, agents, trials, sensor preset; its seconds
+  postevaluation.json  what made them: version, agents, trials, sensor preset, suite seed; its seconds
 
 examples:
   roadevo test2 runs/seed-2:1834 runs/seed-6:1802 --out results/test2
@@ -47,6 +48,9 @@ def register(sub) -> None:
     p.add_argument("--sensor-preset", choices=tuple(PRESETS) + ("run",), default="precise",
                    help="fast-sensor preset (default: precise, the one that meets the fidelity contract with the "
                         "Test II textures; 'run': each run's own)")
+    p.add_argument("--suite-seed", type=int, default=DEFAULT_SUITE_SEED, metavar="N",
+                   help="seed of the suite's random roads and noise (default: %(default)s, the suite of every result in docs/): "
+                   "another gives a fresh suite of the same design, to score agents on trials they were not chosen on")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
@@ -55,7 +59,7 @@ def run(args) -> int:
     from roadevo.analysis.postevaluation_files import run_test2
 
     preset = None if args.sensor_preset == "run" else args.sensor_preset
-    files = run_test2(args.agents, args.roads, args.out, preset, args.quiet)
+    files = run_test2(args.agents, args.roads, args.out, preset, args.quiet, suite_seed=args.suite_seed)
     if not args.quiet:
         print(f"wrote {files.trials_csv}, {files.figure6_png}, {files.figure6_csv}")
     return 0

@@ -135,6 +135,13 @@ TEST2_COLUMNS = ("agent", "run", "generation", "trial", "road_texture", "ground_
                  "success", "tiles_reached", "tiles_traversed_pct", "steps")
 
 
+def check_suite_seed(seed: int) -> int:
+    """``seed`` when it can seed a suite (an integer >= 0); otherwise UsageError saying so."""
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise UsageError(f"suite seed: expected an integer >= 0 (default {DEFAULT_SUITE_SEED}), got {seed!r}")
+    return int(seed)
+
+
 def _suite_rng(seed: int, test: int) -> np.random.Generator:
     return np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(_SUITE_TAG, test)))
 
