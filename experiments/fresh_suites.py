@@ -23,7 +23,8 @@ rule's verdicts and the best scores hold on other draws of the same test.
 
     python experiments/fresh_suites.py docs/results/overview/runs.csv --out docs/results/fresh-suites
 
-Writes OUT/runs.csv (a row per run: both suites' success, by scene, and both verdicts),
+Writes OUT/runs.csv (a row per run: both suites' success, by scene, both verdicts and each fresh
+suite's alone),
 OUT/fresh-suites.md (the three measures) and OUT/fresh-suites.png (each run's best agent, the
 default suite against the fresh ones); the trials go to OUT/trials/GROUP/suite-SEED/ (the files
 of ``roadevo test1``; a group and suite already there is not run again; the trials CSVs are not
@@ -86,11 +87,11 @@ def read_runs(runs_csv: Path) -> dict[str, list[dict]]:
     return groups
 
 
-def fresh_trials(group: str, runs: list[dict], seeds: tuple[int, ...], trials_dir: Path) -> list[dict]:
-    """Test I rows of the group's best agents on each fresh suite (run once per group and suite;
-    a suite whose postevaluation.json names the same agents is read back)."""
+def fresh_trials(group: str, runs: list[dict], seeds: tuple[int, ...], trials_dir: Path) -> dict[int, list[dict]]:
+    """Suite seed -> Test I rows of the group's best agents on that fresh suite (run once per
+    group and suite; a suite whose postevaluation.json names the same agents is read back)."""
     specs = [f"{r['run_dir']}:{r['generation']}" for r in runs]
-    rows = []
+    rows = {}
     for seed in seeds:
         out = trials_dir / group / f"suite-{seed}"
         done = out / POSTEVALUATION_JSON
@@ -102,8 +103,13 @@ def fresh_trials(group: str, runs: list[dict], seeds: tuple[int, ...], trials_di
                 raise SystemExit(f"{done}: another test is there (other agents or suite); move it aside or choose another --out")
         else:
             run_test1(specs, 1, out, quiet=True, suite_seed=seed)
-        rows += tables.read_trials_csv(out / TEST1_CSV, required=("agent", "scene", "success"))
+        rows[seed] = tables.read_trials_csv(out / TEST1_CSV, required=("agent", "scene", "success"))
     return rows
+
+
+def scene_success(trials: list[dict]) -> dict[int, float]:
+    """Success % of ``trials`` by colour scene."""
+    return {s: 100.0 * statistics.fmean(float(r["success"]) for r in trials if int(r["scene"]) == s) for s in TEST1_SCENES}
 
 
 def measure(groups: dict[str, list[dict]], seeds: tuple[int, ...], trials_dir: Path, quiet: bool = False) -> list[dict]:
@@ -113,19 +119,21 @@ def measure(groups: dict[str, list[dict]], seeds: tuple[int, ...], trials_dir: P
     for group, runs in groups.items():
         if not quiet:
             print(f"{group}: {len(runs)} agents on suites {', '.join(map(str, seeds))}", flush=True)
-        rows = fresh_trials(group, runs, seeds, trials_dir)
+        by_suite = fresh_trials(group, runs, seeds, trials_dir)
         for run in runs:
-            mine = [r for r in rows if r["agent"] == run["agent"]]
+            suites = {seed: [r for r in rows if r["agent"] == run["agent"]] for seed, rows in by_suite.items()}
+            mine = [r for seed in seeds for r in suites[seed]]
             if len(mine) != per_agent:
                 raise SystemExit(f"{trials_dir / group}: {len(mine)} trials of {run['agent']}, expected {per_agent}")
-            scenes = {s: 100.0 * statistics.fmean(float(r["success"]) for r in mine if int(r["scene"]) == s) for s in TEST1_SCENES}
+            scenes = scene_success(mine)
             out.append({"group": group, "seed": run["seed"], "agent": run["agent"], "run_dir": str(run["run_dir"]),
                         "default_pct": run["default_pct"],
                         **{f"default_scene{s}_pct": run["default_scenes"][s] for s in TEST1_SCENES},
                         "default_solves": int(run["default_solves"]), "fresh_trials": len(mine),
                         "fresh_pct": 100.0 * statistics.fmean(float(r["success"]) for r in mine),
                         **{f"fresh_scene{s}_pct": scenes[s] for s in TEST1_SCENES},
-                        "fresh_solves": int(solves_all_scenes(scenes))})
+                        "fresh_solves": int(solves_all_scenes(scenes)),
+                        **{f"solves_suite_{seed}": int(solves_all_scenes(scene_success(suites[seed]))) for seed in seeds}})
     return out
 
 
@@ -162,6 +170,13 @@ def markdown(rows: list[dict], seeds: tuple[int, ...]) -> str:
                      f"| {s['lost']}, {s['gained']} (p = {format_p_value(s['mcnemar_p'])}) "
                      f"| {s['median_change']:+.1f} points ({s['up']}, {s['down']}; p = {format_p_value(s['sign_p'])}) "
                      f"| {s['default_best']:.1f} %, {s['fresh_best']:.1f} % |")
+    lines += ["", "Not fixed in advance: the runs that solve all three scenes on each suite alone (75 trials a scene, "
+              "as on the default suite), which shows how far one suite's count moves with its draw:", "",
+              f"| group | runs | {DEFAULT_SUITE_SEED} (default) | " + " | ".join(map(str, seeds)) + " |",
+              "| --- | ---: | ---: | " + " | ".join("---:" for _ in seeds) + " |"]
+    for group, mine in groups.items():
+        lines.append(f"| {group} | {len(mine)} | {sum(r['default_solves'] for r in mine)} | "
+                     + " | ".join(str(sum(r[f"solves_suite_{seed}"] for r in mine)) for seed in seeds) + " |")
     lines += ["", "The agents the results name as best:", "",
               "| group | agent | default suite: all, by scene | fresh suites: all, by scene | solves: default, fresh |",
               "| --- | --- | --- | --- | --- |"]
@@ -183,9 +198,11 @@ def figure(rows: list[dict], path: Path) -> None:
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(6.4, 6.0))
-    for group in dict.fromkeys(r["group"] for r in rows):
+    colours = plt.get_cmap("tab20").colors
+    for k, group in enumerate(dict.fromkeys(r["group"] for r in rows)):
         mine = [r for r in rows if r["group"] == group]
-        ax.scatter([r["default_pct"] for r in mine], [r["fresh_pct"] for r in mine], s=14, label=group)
+        ax.scatter([r["default_pct"] for r in mine], [r["fresh_pct"] for r in mine], s=16, label=group,
+                   color=colours[(2 * k) % 20 + (k // 10) % 2], marker="os^D"[(k // 5) % 4])
     ax.plot([0, 100], [0, 100], color="grey", lw=0.8)
     ax.set(xlim=(0, 100), ylim=(0, 100), xlabel="best agent's Test I success, default suite (%)",
            ylabel="the same agent on the fresh suites (%)", title="Each run's best Test I agent on fresh suites")
@@ -216,7 +233,7 @@ def main(argv: list[str] | None = None) -> int:
         groups = {g: groups[g] for g in args.groups}
     args.out.mkdir(parents=True, exist_ok=True)
     rows = measure(groups, seeds, args.out / "trials", args.quiet)
-    tables.write_dicts(args.out / "runs.csv", rows, OUT_COLUMNS)
+    tables.write_dicts(args.out / "runs.csv", rows, OUT_COLUMNS + tuple(f"solves_suite_{seed}" for seed in seeds))
     text = markdown(rows, seeds)
     (args.out / "fresh-suites.md").write_text(text)
     figure(rows, args.out / "fresh-suites.png")

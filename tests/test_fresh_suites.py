@@ -72,3 +72,20 @@ def test_group_summary_counts_by_hand():
     assert s["mcnemar_p"] == pytest.approx(1.0)  # 2 against 1 of 3 discordant runs
     assert s["median_change"] == pytest.approx(-2.0) and (s["up"], s["down"]) == (2, 3)
     assert s["sign_p"] == pytest.approx(1.0) and (s["default_best"], s["fresh_best"]) == (80.0, 78.0)
+
+
+def test_the_verdicts_pool_the_fresh_suites_and_each_suite_alone_is_judged_on_its_own(monkeypatch, tmp_path):
+    """An agent that succeeds in every trial of one fresh suite and none of the other: 50 % in
+    every scene over both (solves, at the rule's line), one suite solved alone and one not."""
+    script = load_experiment("fresh_suites")
+    rows = {seed: [{"agent": "1-5", "scene": scene, "success": float(seed == 2014)} for scene in (1, 2, 3) for _ in range(75)]
+            for seed in (2014, 2015)}
+    monkeypatch.setattr(script, "fresh_trials", lambda group, runs, seeds, trials_dir: rows)
+    run = {"group": "g", "seed": 1, "agent": "1-5", "run_dir": tmp_path, "generation": 5, "default_pct": 40.0,
+           "default_scenes": {1: 40.0, 2: 40.0, 3: 40.0}, "default_solves": False}
+    [out] = script.measure({"g": [run]}, (2014, 2015), tmp_path, quiet=True)
+    assert out["fresh_pct"] == 50.0 and out["fresh_scene3_pct"] == 50.0 and out["fresh_solves"] == 1
+    assert (out["solves_suite_2014"], out["solves_suite_2015"]) == (1, 0)
+    text = script.markdown([out], (2014, 2015))
+    assert "| g | 1 | 0 | 1 | 0 |" in text  # each suite alone
+    assert "| g | 1 | 0 | 1 (0.21–1.00) | 0, 1 (p = 1.000) | +10.0 points (1, 0; p = 1.000) | 40.0 %, 50.0 % |" in text
