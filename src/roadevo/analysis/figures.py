@@ -38,6 +38,10 @@ def _save(fig: Figure, path: str | Path) -> None:
         raise OutputError(f"{path}: cannot write the figure ({e.strerror})") from None
 
 
+FIGURE4_LEGEND_ROWS = 12
+"""Agents per column of Figure 4's legend."""
+
+
 def figure4(data: list[dict], path: str | Path) -> None:
     """Success % of each agent by colour scene, road shape and start heading (the paper's Fig. 4):
     one panel per factor, one bar per agent in each category."""
@@ -59,7 +63,10 @@ def figure4(data: list[dict], path: str | Path) -> None:
         ax.set_ylim(0, 100)
         ax.grid(axis="y", alpha=0.3)
     axes[0].set_ylabel("success %")
-    axes[-1].legend(loc="lower right", fontsize="small")
+    # beside the panels, in columns of at most LEGEND_ROWS: inside them a legend of many agents
+    # would hide the bars and outgrow the panels' height
+    axes[-1].legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize="small",
+                    ncol=-(-max(len(agents), 1) // FIGURE4_LEGEND_ROWS))
     fig.suptitle("Test I: success of the best agent of each run")
     fig.tight_layout()
     _save(fig, path)
