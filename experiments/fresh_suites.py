@@ -42,6 +42,7 @@ from pathlib import Path
 
 from roadevo.analysis import tables
 from roadevo.analysis.postevaluation_files import POSTEVALUATION_JSON, TEST1_CSV, run_test1
+from roadevo.campaigns.campaign import run_dir_column, run_dir_from_row
 from roadevo.evaluation.outcomes import SOLVED_PCT, format_p_value, sign_test, solves_all_scenes, wilson_interval
 from roadevo.evaluation.postevaluation import DEFAULT_SUITE_SEED, TEST1_SCENES, test1_suite
 
@@ -74,7 +75,7 @@ def read_runs(runs_csv: Path) -> dict[str, list[dict]]:
             try:
                 generation = int(row["test1_agent"].rsplit("-", 1)[1])
                 run = {"group": row["variant"], "seed": int(row["seed"]), "agent": row["test1_agent"],
-                       "run_dir": Path(os.path.relpath(runs_csv.parent / row["run_dir"])), "generation": generation,
+                       "run_dir": Path(os.path.normpath(run_dir_from_row(row, table=runs_csv))), "generation": generation,
                        "default_pct": float(row["test1_success_pct"]),
                        "default_scenes": {s: float(row[f"test1_scene{s}_pct"]) for s in TEST1_SCENES},
                        "default_solves": {"0": False, "1": True}[row["solves_all_scenes"]]}
@@ -113,7 +114,8 @@ def scene_success(trials: list[dict]) -> dict[int, float]:
 
 
 def measure(groups: dict[str, list[dict]], seeds: tuple[int, ...], trials_dir: Path, quiet: bool = False) -> list[dict]:
-    """OUT_COLUMNS rows: each run's best agent on the default suite and on the fresh ones."""
+    """OUT_COLUMNS rows: each run's best agent on the default suite and on the fresh ones (its
+    run_dir relative to ``trials_dir``'s parent, the output directory, as runs.csv files record it)."""
     per_agent = len(test1_suite()) * len(seeds)
     out = []
     for group, runs in groups.items():
@@ -126,7 +128,8 @@ def measure(groups: dict[str, list[dict]], seeds: tuple[int, ...], trials_dir: P
             if len(mine) != per_agent:
                 raise SystemExit(f"{trials_dir / group}: {len(mine)} trials of {run['agent']}, expected {per_agent}")
             scenes = scene_success(mine)
-            out.append({"group": group, "seed": run["seed"], "agent": run["agent"], "run_dir": str(run["run_dir"]),
+            out.append({"group": group, "seed": run["seed"], "agent": run["agent"],
+                        "run_dir": run_dir_column(run["run_dir"], table_dir=trials_dir.parent),
                         "default_pct": run["default_pct"],
                         **{f"default_scene{s}_pct": run["default_scenes"][s] for s in TEST1_SCENES},
                         "default_solves": int(run["default_solves"]), "fresh_trials": len(mine),
