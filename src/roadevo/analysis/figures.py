@@ -63,7 +63,7 @@ def figure4(data: list[dict], path: str | Path) -> None:
         ax.set_ylim(0, 100)
         ax.grid(axis="y", alpha=0.3)
     axes[0].set_ylabel("success %")
-    # beside the panels, in columns of at most LEGEND_ROWS: inside them a legend of many agents
+    # beside the panels, in columns of FIGURE4_LEGEND_ROWS: inside them a legend of many agents
     # would hide the bars and outgrow the panels' height
     axes[-1].legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize="small",
                     ncol=-(-max(len(agents), 1) // FIGURE4_LEGEND_ROWS))

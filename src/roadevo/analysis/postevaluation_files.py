@@ -15,8 +15,8 @@ from roadevo.errors import OutputError
 from roadevo.evaluation.agents import Agent
 from roadevo.provenance import machine_record
 from roadevo.evaluation.postevaluation import (DEFAULT_SUITE_SEED, TEST1_COLUMNS, TEST2_COLUMNS, TEST2_ROADS, TEST2_SENSOR_PRESET,
-                                               check_suite_seed, check_unique_labels, evaluate_agents, parse_agent_spec, select_test1_agents, suite_tile_angles,
-                                               test1_suite, test2_suite, trial_rows)
+                                               check_suite_seed, check_unique_labels, evaluate_agents, parse_agent_spec,
+                                               select_test1_agents, suite_tile_angles, test1_suite, test2_suite, trial_rows)
 from roadevo.scene.texture import scene_high_low
 
 TEST1_CSV, TABLE2_MD, TABLE2_CSV, FIGURE4_PNG, FIGURE4_CSV = "test1.csv", "table2.md", "table2.csv", "figure4.png", "figure4.csv"

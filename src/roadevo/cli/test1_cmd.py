@@ -62,11 +62,16 @@ def register(sub) -> None:
     p.add_argument("--scene-contrast", type=float, metavar="C",
                    help="H - L of Table 1's colour scenes, in [0, 1], for every agent instead of each run's own "
                    "environments.scene_contrast: tests agents in scenes harder or easier than those they evolved in")
+    add_suite_seed_argument(p)
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+
+
+def add_suite_seed_argument(p: argparse.ArgumentParser) -> None:
+    """``--suite-seed N`` of Tests I and II."""
     p.add_argument("--suite-seed", type=int, default=DEFAULT_SUITE_SEED, metavar="N",
                    help="seed of the suite's random roads and noise (default: %(default)s, the suite of every result in docs/): "
                    "another gives a fresh suite of the same design, to score agents on trials they were not chosen on")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.set_defaults(func=run)
 
 
 def run(args) -> int:

@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 
 from roadevo.camera.sensor import PRESETS
-from roadevo.evaluation.postevaluation import DEFAULT_SUITE_SEED
+from roadevo.cli.test1_cmd import add_suite_seed_argument
 
 EPILOG = """\
 AGENT is a run directory (its fittest generation's best individual), RUN_DIR:GEN (the best
@@ -48,9 +48,7 @@ def register(sub) -> None:
     p.add_argument("--sensor-preset", choices=tuple(PRESETS) + ("run",), default="precise",
                    help="fast-sensor preset (default: precise, the one that meets the fidelity contract with the "
                         "Test II textures; 'run': each run's own)")
-    p.add_argument("--suite-seed", type=int, default=DEFAULT_SUITE_SEED, metavar="N",
-                   help="seed of the suite's random roads and noise (default: %(default)s, the suite of every result in docs/): "
-                   "another gives a fresh suite of the same design, to score agents on trials they were not chosen on")
+    add_suite_seed_argument(p)
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
