@@ -38,38 +38,40 @@ from pathlib import Path
 import numpy as np
 
 from roadevo.analysis.postevaluation_files import FIGURE4_CSV, POSTEVALUATION_JSON
-from roadevo.campaigns.campaign import parse_seed_list, run_dir_from_row
+from roadevo.campaigns.campaign import parse_seed_list
+from roadevo.campaigns.runs_csv import RunsCsvRow, read_runs_csv
 from roadevo.campaigns.post_steps import TEST1_DIR, TEST2_DIR
+from roadevo.errors import RunsCsvError
 from roadevo.evaluation.outcomes import fisher_exact_test, format_p_value, rank_sum_test, sign_test, wilson_interval
 from roadevo.evolution.rundir import GENERATIONS_FILE, read_generations
 from roadevo.optim.restarts import FLAT_STD
 
 
-def read_runs(paths: list[Path], pool: bool = False, seeds: set[int] | None = None) -> dict[str, list[dict]]:
+def read_runs(paths: list[Path], pool: bool = False, seeds: set[int] | None = None) -> dict[str, list[RunsCsvRow]]:
     """Runs by variant, in file order. A variant found in two files is refused (two campaigns
     may give one name to different configurations) unless ``pool``, where its runs are joined
-    and a seed found twice is refused instead. With ``seeds``, only those seeds' runs are read.
-    Each row's ``run_dir`` is returned as a path from here (runs.csv records it from its folder)."""
-    variants: dict[str, list[dict]] = {}
+    and a seed found twice is refused instead. With ``seeds``, only those seeds' runs are read."""
+    variants: dict[str, list[RunsCsvRow]] = {}
     seen: dict[str, Path] = {}
-    seen_runs: dict[tuple[str, str], Path] = {}
+    seen_runs: dict[tuple[str, int], Path] = {}
     for path in paths:
-        with open(path, newline="") as f:
-            rows = list(csv.DictReader(f))
+        try:
+            rows = read_runs_csv(path)
+        except RunsCsvError as e:
+            raise SystemExit(str(e)) from None
         for row in rows:
-            v = row["variant"]
-            if seeds is not None and int(row["seed"]) not in seeds:
+            v = row.variant
+            if seeds is not None and row.seed not in seeds:
                 continue
             if not pool and v in seen and seen[v] != path:
                 raise SystemExit(f"{path}: variant {v!r} is also in {seen[v]}: give each variant once, "
                                  "or --pool to join its runs")
-            if (v, row["seed"]) in seen_runs:
-                raise SystemExit(f"{path}: the run of variant {v!r} with seed {row['seed']} is also in "
-                                 f"{seen_runs[v, row['seed']]}: give each run once")
+            if (v, row.seed) in seen_runs:
+                raise SystemExit(f"{path}: the run of variant {v!r} with seed {row.seed} is also in "
+                                 f"{seen_runs[v, row.seed]}: give each run once")
             seen[v] = path
-            seen_runs[v, row["seed"]] = path
-            run = run_dir_from_row(row, table=path)
-            variants.setdefault(v, []).append(row | {"run_dir": "" if run is None else str(run)})
+            seen_runs[v, row.seed] = path
+            variants.setdefault(v, []).append(row)
     return variants
 
 
@@ -82,56 +84,56 @@ def parse_seeds(text: str) -> set[int]:
         raise argparse.ArgumentTypeError(str(e)) from None
 
 
-def test1_pct(row: dict) -> float | None:
+def test1_pct(row: RunsCsvRow) -> float | None:
     """The run's best Test I success, rounded to 3 decimals: runs.csv files write it with 6 or
     17 significant digits (a campaign's, or summarise_test1's), and 1.33333 and
     1.3333333333333335 are one tie for the rank test (successes of 225 trials differ by 0.44)."""
-    return round(float(row["test1_success_pct"]), 3) if row["test1_success_pct"] != "" else None
+    return None if row.test1_success_pct is None else round(row.test1_success_pct, 3)
 
 
-def flat_generation_numbers(row: dict) -> list[int] | None:
+def flat_generation_numbers(row: RunsCsvRow) -> list[int] | None:
     """The run's generations with a flat population (None without a readable run directory)."""
-    run_dir = Path(row.get("run_dir") or "")
-    if not row.get("run_dir") or not (run_dir / GENERATIONS_FILE).exists():
+    if row.run_dir is None or not (row.run_dir / GENERATIONS_FILE).exists():
         return None
-    return [r["generation"] for r in read_generations(run_dir) if r["std_fitness"] < FLAT_STD]
+    return [r["generation"] for r in read_generations(row.run_dir) if r["std_fitness"] < FLAT_STD]
 
 
-def flat_generations(row: dict) -> int | None:
+def flat_generations(row: RunsCsvRow) -> int | None:
     """How many of the run's generations have a flat population (None without a run directory)."""
     numbers = flat_generation_numbers(row)
     return None if numbers is None else len(numbers)
 
 
-def evolution_hours(row: dict) -> float | None:
+def evolution_hours(row: RunsCsvRow) -> float | None:
     """The run's evolution time: the sum of its generations' wall-clock seconds, in hours (None
     without a readable run directory). Runs share the machine with others, so read it as the
     cost of a run on one busy core, not as a speed."""
-    run_dir = Path(row.get("run_dir") or "")
-    if not row.get("run_dir") or not (run_dir / GENERATIONS_FILE).exists():
+    if row.run_dir is None or not (row.run_dir / GENERATIONS_FILE).exists():
         return None
-    return sum(r["seconds"] for r in read_generations(run_dir)) / 3600
+    return sum(r["seconds"] for r in read_generations(row.run_dir)) / 3600
 
 
-def test_hours(row: dict) -> float | None:
+def test_hours(row: RunsCsvRow) -> float | None:
     """The wall-clock hours of the run's Test I and Test II together, as their
     ``postevaluation.json`` record them (None where either is missing or, made before roadevo
     recorded it, has no ``seconds``)."""
-    run_dir = Path(row.get("run_dir") or "")
+    if row.run_dir is None:
+        return None
     seconds = []
     for test in (TEST1_DIR, TEST2_DIR):
-        path = run_dir / test / POSTEVALUATION_JSON
-        if not row.get("run_dir") or not path.exists():
+        path = row.run_dir / test / POSTEVALUATION_JSON
+        if not path.exists():
             return None
         seconds.append(json.loads(path.read_text()).get("seconds"))
     return None if None in seconds else sum(seconds) / 3600
 
 
-def count(rows: list[dict], column: str) -> int:
-    return sum(int(r[column]) for r in rows if r[column] != "")
+def count(rows: list[RunsCsvRow], outcome: str) -> int:
+    """How many of ``rows`` have ``outcome`` (a yes/no field of the row; unknown counts as no)."""
+    return sum(bool(getattr(r, outcome)) for r in rows)
 
 
-def compare(variants: dict[str, list[dict]], baseline: str) -> list[dict]:
+def compare(variants: dict[str, list[RunsCsvRow]], baseline: str) -> list[dict]:
     if baseline not in variants:
         raise SystemExit(f"no runs of the baseline variant {baseline!r} (have: {', '.join(variants)})")
     base = variants[baseline]
@@ -155,12 +157,12 @@ def compare(variants: dict[str, list[dict]], baseline: str) -> list[dict]:
                "flat_generations_max": max(flat) if flat else float("nan"),
                "first_flat_generation_min": min(first_flat) if first_flat else float("nan"),
                "first_flat_generation_max": max(first_flat) if first_flat else float("nan"),
-               "best_fitness_max": max(float(r["best_fitness"]) for r in rows) if all("best_fitness" in r for r in rows) else float("nan"),
+               "best_fitness_max": max(float(r.columns["best_fitness"]) for r in rows) if all("best_fitness" in r.columns for r in rows) else float("nan"),
                "evolution_hours_median": statistics.median(hours) if hours else float("nan"),
                # every run's hours, failures included, over the runs that solve all three scenes
                "evolution_hours_per_solving_run": sum(hours) / solved if hours and solved and len(hours) == n else float("nan"),
                "test_hours_median": statistics.median(tests) if tests else float("nan"),
-               "seeds": " ".join(r["seed"] for r in rows)}
+               "seeds": " ".join(str(r.seed) for r in rows)}
         lo, hi = wilson_interval(solved, len(t1))
         row.update({"solved_lo": 100 * lo, "solved_hi": 100 * hi})
         if name != baseline:
@@ -173,16 +175,16 @@ def compare(variants: dict[str, list[dict]], baseline: str) -> list[dict]:
     return out
 
 
-def paired(variants: dict[str, list[dict]], baseline: str) -> list[dict]:
+def paired(variants: dict[str, list[RunsCsvRow]], baseline: str) -> list[dict]:
     """Per variant sharing seeds with the baseline: its runs against the baseline's of the same seed."""
-    base = {r["seed"]: r for r in variants[baseline]}
+    base = {r.seed: r for r in variants[baseline]}
     out = []
     for name, rows in variants.items():
-        pairs = [(r, base[r["seed"]]) for r in rows if name != baseline and r["seed"] in base]
+        pairs = [(r, base[r.seed]) for r in rows if name != baseline and r.seed in base]
         if not pairs:
             continue
-        solves = [(int(a["solves_all_scenes"]), int(b["solves_all_scenes"])) for a, b in pairs
-                  if a["solves_all_scenes"] != "" and b["solves_all_scenes"] != ""]
+        solves = [(int(a.solves_all_scenes), int(b.solves_all_scenes)) for a, b in pairs
+                  if a.solves_all_scenes is not None and b.solves_all_scenes is not None]
         scores = [(test1_pct(a), test1_pct(b)) for a, b in pairs if test1_pct(a) is not None and test1_pct(b) is not None]
         only_variant, only_baseline = sum(a > b for a, b in solves), sum(a < b for a, b in solves)
         higher, lower = sum(a > b for a, b in scores), sum(a < b for a, b in scores)
@@ -193,7 +195,7 @@ def paired(variants: dict[str, list[dict]], baseline: str) -> list[dict]:
                     "test1_higher": higher, "test1_lower": lower, "test1_ties": len(scores) - higher - lower,
                     "test1_difference_median": statistics.median(a - b for a, b in scores) if scores else float("nan"),
                     "test1_p": sign_test(higher, lower),
-                    "seeds": " ".join(a["seed"] for a, _ in pairs)})
+                    "seeds": " ".join(str(a.seed) for a, _ in pairs)})
     return out
 
 
@@ -229,7 +231,7 @@ def markdown(rows: list[dict], baseline: str) -> str:
     return "\n".join(lines) + "\n"
 
 
-def figure(variants: dict[str, list[dict]], baseline: str, path: Path) -> None:
+def figure(variants: dict[str, list[RunsCsvRow]], baseline: str, path: Path) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -253,7 +255,7 @@ def figure(variants: dict[str, list[dict]], baseline: str, path: Path) -> None:
     plt.close(fig)
 
 
-def road_type_success(variants: dict[str, list[dict]]) -> list[dict]:
+def road_type_success(variants: dict[str, list[RunsCsvRow]]) -> list[dict]:
     """Per variant and Figure 4 category (road type, start heading): the mean over its runs of
     the best Test I agent's success %, and how many runs it is over (runs without Test I, or
     without a readable run directory, are left out)."""
@@ -261,12 +263,12 @@ def road_type_success(variants: dict[str, list[dict]]) -> list[dict]:
     for name, rows in variants.items():
         by_category: dict[tuple[str, str], list[float]] = {}
         for row in rows:
-            path = Path(row.get("run_dir") or "") / "test1" / FIGURE4_CSV
-            if not row.get("test1_agent") or not path.exists():
+            path = None if row.run_dir is None else row.run_dir / TEST1_DIR / FIGURE4_CSV
+            if not row.tested or path is None or not path.exists():
                 continue
             with open(path, newline="") as f:
                 for r in csv.DictReader(f):
-                    if r["agent"] == row["test1_agent"] and r["factor"] != "scene":
+                    if r["agent"] == row.test1_agent and r["factor"] != "scene":
                         by_category.setdefault((r["factor"], r["category"]), []).append(float(r["success_pct"]))
         for (factor, category), pcts in by_category.items():
             out.append({"variant": name, "factor": factor, "category": category, "runs": len(pcts),

@@ -34,15 +34,14 @@ committed, the command makes them again bit for bit). Exit status 0.
 from __future__ import annotations
 
 import argparse
-import csv
 import json
-import os
 import statistics
 from pathlib import Path
 
 from roadevo.analysis import tables
 from roadevo.analysis.postevaluation_files import POSTEVALUATION_JSON, TEST1_CSV, run_test1
-from roadevo.campaigns.campaign import run_dir_column, run_dir_from_row
+from roadevo.campaigns.runs_csv import SCENE_COLUMNS, RunsCsvRow, read_runs_csv, run_dir_column
+from roadevo.errors import RunsCsvError
 from roadevo.evaluation.outcomes import SOLVED_PCT, format_p_value, sign_test, solves_all_scenes, wilson_interval
 from roadevo.evaluation.postevaluation import DEFAULT_SUITE_SEED, TEST1_SCENES, test1_suite
 
@@ -51,47 +50,33 @@ NAMED_AGENTS = {"escape-blend": "204-2948", "reliable-0.6": "210-2190", "reliabl
                 "reliable-201-210": "207-2767", "worst-scene-late": "208-1972", "high-contrast": "221-1996",
                 "lab": "113-1214"}
 """Measure 3: the agents docs/results.md names as best, by the group whose run evolved them."""
-RUNS_COLUMNS = ("variant", "seed", "run_dir", "test1_agent", "test1_success_pct", "solves_all_scenes",
-                "test1_scene1_pct", "test1_scene2_pct", "test1_scene3_pct")
 OUT_COLUMNS = ("group", "seed", "agent", "run_dir", "default_pct", "default_scene1_pct", "default_scene2_pct",
                "default_scene3_pct", "default_solves", "fresh_trials", "fresh_pct", "fresh_scene1_pct",
                "fresh_scene2_pct", "fresh_scene3_pct", "fresh_solves")
 
 
-def read_runs(runs_csv: Path) -> dict[str, list[dict]]:
-    """Group -> its runs with a Test I agent, from summarise_test1.py's runs.csv (run_dir is
-    relative to that file's directory)."""
-    if not runs_csv.is_file():
-        raise SystemExit(f"{runs_csv}: no such file (expected experiments/summarise_test1.py's runs.csv)")
-    groups: dict[str, list[dict]] = {}
-    with open(runs_csv, newline="") as f:
-        reader = csv.DictReader(f)
-        missing = [c for c in RUNS_COLUMNS if c not in (reader.fieldnames or ())]
-        if missing:
-            raise SystemExit(f"{runs_csv}: no column {', '.join(missing)} (expected summarise_test1.py's runs.csv)")
-        for line, row in enumerate(reader, start=2):
-            if not row["test1_agent"]:
-                continue
-            try:
-                generation = int(row["test1_agent"].rsplit("-", 1)[1])
-                run = {"group": row["variant"], "seed": int(row["seed"]), "agent": row["test1_agent"],
-                       "run_dir": Path(os.path.normpath(run_dir_from_row(row, table=runs_csv))), "generation": generation,
-                       "default_pct": float(row["test1_success_pct"]),
-                       "default_scenes": {s: float(row[f"test1_scene{s}_pct"]) for s in TEST1_SCENES},
-                       "default_solves": {"0": False, "1": True}[row["solves_all_scenes"]]}
-            except (ValueError, KeyError, IndexError):
-                raise SystemExit(f"{runs_csv}, line {line}: expected an agent SEED-GEN, an integer seed, percentages "
-                                 f"and a solves_all_scenes of 0 or 1, got {row}") from None
-            if not run["run_dir"].is_dir():
-                raise SystemExit(f"{runs_csv}, line {line}: {run['run_dir']}: no such run directory")
-            groups.setdefault(run["group"], []).append(run)
+def read_runs(runs_csv: Path) -> dict[str, list[RunsCsvRow]]:
+    """Group -> its runs with a Test I agent, from summarise_test1.py's runs.csv; each needs its
+    scene columns and its run folder."""
+    try:
+        rows = read_runs_csv(runs_csv, tested_only=True)
+    except RunsCsvError as e:
+        raise SystemExit(str(e)) from None
+    groups: dict[str, list[RunsCsvRow]] = {}
+    for row in rows:
+        if row.test1_scene_pct is None or row.run_dir is None:
+            raise SystemExit(f"{row.where}: expected the columns run_dir and {', '.join(SCENE_COLUMNS)} "
+                             "(summarise_test1.py's runs.csv)")
+        if not row.run_dir.is_dir():
+            raise SystemExit(f"{row.where}: {row.run_dir}: no such run directory")
+        groups.setdefault(row.variant, []).append(row)
     return groups
 
 
-def fresh_trials(group: str, runs: list[dict], seeds: tuple[int, ...], trials_dir: Path) -> dict[int, list[dict]]:
+def fresh_trials(group: str, runs: list[RunsCsvRow], seeds: tuple[int, ...], trials_dir: Path) -> dict[int, list[dict]]:
     """Suite seed -> Test I rows of the group's best agents on that fresh suite (run once per
     group and suite; a suite whose postevaluation.json names the same agents is read back)."""
-    specs = [f"{r['run_dir']}:{r['generation']}" for r in runs]
+    specs = [f"{r.run_dir}:{r.test1_generation}" for r in runs]
     rows = {}
     for seed in seeds:
         out = trials_dir / group / f"suite-{seed}"
@@ -99,7 +84,7 @@ def fresh_trials(group: str, runs: list[dict], seeds: tuple[int, ...], trials_di
         if done.is_file() and (out / TEST1_CSV).is_file():  # a clone holds no trials: they are run again, the same bits
             saved = json.loads(done.read_text())
             same = (saved.get("suite_seed") == seed
-                    and [(a["run"], a["generation"]) for a in saved["agents"]] == [(str(r["run_dir"]), r["generation"]) for r in runs])
+                    and [(a["run"], a["generation"]) for a in saved["agents"]] == [(str(r.run_dir), r.test1_generation) for r in runs])
             if not same:
                 raise SystemExit(f"{done}: another test is there (other agents or suite); move it aside or choose another --out")
         else:
@@ -113,7 +98,7 @@ def scene_success(trials: list[dict]) -> dict[int, float]:
     return {s: 100.0 * statistics.fmean(float(r["success"]) for r in trials if int(r["scene"]) == s) for s in TEST1_SCENES}
 
 
-def measure(groups: dict[str, list[dict]], seeds: tuple[int, ...], trials_dir: Path, quiet: bool = False) -> list[dict]:
+def measure(groups: dict[str, list[RunsCsvRow]], seeds: tuple[int, ...], trials_dir: Path, quiet: bool = False) -> list[dict]:
     """OUT_COLUMNS rows: each run's best agent on the default suite and on the fresh ones (its
     run_dir relative to ``trials_dir``'s parent, the output directory, as runs.csv files record it)."""
     per_agent = len(test1_suite()) * len(seeds)
@@ -123,16 +108,16 @@ def measure(groups: dict[str, list[dict]], seeds: tuple[int, ...], trials_dir: P
             print(f"{group}: {len(runs)} agents on suites {', '.join(map(str, seeds))}", flush=True)
         by_suite = fresh_trials(group, runs, seeds, trials_dir)
         for run in runs:
-            suites = {seed: [r for r in rows if r["agent"] == run["agent"]] for seed, rows in by_suite.items()}
+            suites = {seed: [r for r in rows if r["agent"] == run.test1_agent] for seed, rows in by_suite.items()}
             mine = [r for seed in seeds for r in suites[seed]]
             if len(mine) != per_agent:
-                raise SystemExit(f"{trials_dir / group}: {len(mine)} trials of {run['agent']}, expected {per_agent}")
+                raise SystemExit(f"{trials_dir / group}: {len(mine)} trials of {run.test1_agent}, expected {per_agent}")
             scenes = scene_success(mine)
-            out.append({"group": group, "seed": run["seed"], "agent": run["agent"],
-                        "run_dir": run_dir_column(run["run_dir"], table_dir=trials_dir.parent),
-                        "default_pct": run["default_pct"],
-                        **{f"default_scene{s}_pct": run["default_scenes"][s] for s in TEST1_SCENES},
-                        "default_solves": int(run["default_solves"]), "fresh_trials": len(mine),
+            out.append({"group": group, "seed": run.seed, "agent": run.test1_agent,
+                        "run_dir": run_dir_column(run.run_dir, table_dir=trials_dir.parent),
+                        "default_pct": run.test1_success_pct,
+                        **{f"default_scene{s}_pct": run.test1_scene_pct[s] for s in TEST1_SCENES},
+                        "default_solves": int(run.solves_all_scenes), "fresh_trials": len(mine),
                         "fresh_pct": 100.0 * statistics.fmean(float(r["success"]) for r in mine),
                         **{f"fresh_scene{s}_pct": scenes[s] for s in TEST1_SCENES},
                         "fresh_solves": int(solves_all_scenes(scenes)),

@@ -21,6 +21,8 @@ import json
 import statistics
 from pathlib import Path
 
+from roadevo.campaigns.runs_csv import RUNS_CSV, SCENE_COLUMNS, read_runs_csv
+from roadevo.errors import RunsCsvError
 from roadevo.evaluation.outcomes import SOLVED_PCT, sign_test
 from roadevo.evaluation.perception import NOISE_WEIGHT_LIMIT
 
@@ -33,26 +35,31 @@ def main(argv=None) -> int:
     ap.add_argument("--from-seed", type=int, default=0, help="seeds from this one on for the median (default: all)")
     ap.add_argument("--runs", nargs="*", type=Path, default=[], help="run directories to time")
     a = ap.parse_args(argv)
-    runs = [r for r in csv.DictReader(open(a.summary / "runs.csv")) if r["variant"] == a.variant]
+    try:
+        runs = [r for r in read_runs_csv(a.summary / RUNS_CSV, tested_only=True) if r.variant == a.variant]
+    except RunsCsvError as e:
+        raise SystemExit(str(e)) from None
     if not runs:
-        raise SystemExit(f"{a.summary / 'runs.csv'}: no runs of variant {a.variant!r}")
+        raise SystemExit(f"{a.summary / RUNS_CSV}: no runs of variant {a.variant!r} with a Test I")
+    if any(r.test1_scene_pct is None for r in runs):
+        raise SystemExit(f"{a.summary / RUNS_CSV}: expected the columns {', '.join(SCENE_COLUMNS)}")
     dynamic: dict[str, bool] = {}
     for r in csv.DictReader(open(a.perception / "perception.csv")):
         dynamic[r["agent"]] = dynamic.get(r["agent"], True) and float(r["noise_weight"]) <= NOISE_WEIGHT_LIMIT
-    pct = {r["seed"]: [float(r[f"test1_scene{s}_pct"]) for s in (1, 2, 3)] for r in runs}
+    pct = {r.seed: list(r.test1_scene_pct.values()) for r in runs}
     missed = {seed: sum(p < SOLVED_PCT for p in scenes) for seed, scenes in pct.items()}
-    one = [r for r in runs if missed[r["seed"]] == 1]
-    fixed = [r for r in runs if not dynamic[r["test1_agent"]]]
-    print(f"{len(runs)} runs; one-scene misses {len(one)}, of them dynamic {sum(dynamic[r['test1_agent']] for r in one)}")
-    print(f"fixed mixes {len(fixed)}, failing two scenes or more {sum(missed[r['seed']] >= 2 for r in fixed)}")
-    by_scene = [sum(pct[r["seed"]][s] < SOLVED_PCT for r in one) for s in range(3)]
+    one = [r for r in runs if missed[r.seed] == 1]
+    fixed = [r for r in runs if not dynamic[r.test1_agent]]
+    print(f"{len(runs)} runs; one-scene misses {len(one)}, of them dynamic {sum(dynamic[r.test1_agent] for r in one)}")
+    print(f"fixed mixes {len(fixed)}, failing two scenes or more {sum(missed[r.seed] >= 2 for r in fixed)}")
+    by_scene = [sum(pct[r.seed][s] < SOLVED_PCT for r in one) for s in range(3)]
     print("one-scene misses in scene 1, 2, 3: " + ", ".join(map(str, by_scene)))
     for first, second in ((0, 1), (0, 2), (1, 2)):
         lower = sum(p[first] < p[second] for p in pct.values())
         higher = sum(p[first] > p[second] for p in pct.values())
         print(f"scene {first + 1} below scene {second + 1} in {lower} runs, above in {higher} "
               f"(sign test p = {sign_test(lower, higher):.2f})")
-    later = [float(r["test1_success_pct"]) for r in runs if int(r["seed"]) >= a.from_seed]
+    later = [r.test1_success_pct for r in runs if r.seed >= a.from_seed]
     print(f"median best Test I of seeds >= {a.from_seed}: {statistics.median(later):.1f} % ({len(later)} runs)")
     if a.runs:
         minutes = [sum(float(g["seconds"]) for g in csv.DictReader(open(d / "generations.csv"))) / 60 for d in a.runs]

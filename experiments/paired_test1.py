@@ -21,77 +21,48 @@ Seeds that only one side has are listed and left out of the counts. Exit status 
 from __future__ import annotations
 
 import argparse
-import csv
 from pathlib import Path
 
+from roadevo.campaigns.runs_csv import RunsCsvRow, read_runs_csv
+from roadevo.errors import RunsCsvError
 from roadevo.evaluation.outcomes import format_p_value, sign_test, wilson_interval
 
-RUNS_COLUMNS = ("variant", "seed", "test1_agent", "test1_success_pct", "solves_all_scenes")
-SCENE_COLUMNS = ("test1_scene1_pct", "test1_scene2_pct", "test1_scene3_pct")
-
-
-def runs_by_variant(runs_csv: Path) -> dict[str, dict[int, dict]]:
-    """Variant -> seed -> {agent, pct, solves, escaped, worst} from summarise_test1.py's runs.csv
-    (escaped and worst are None where the file lacks their columns); a run without a Test I
+def runs_by_variant(runs_csv: Path) -> dict[str, dict[int, RunsCsvRow]]:
+    """Variant -> seed -> its row of summarise_test1.py's runs.csv (``escaped`` and
+    ``worst_scene_pct`` are None where the file lacks their columns); a run without a Test I
     (empty test1_agent) is left out."""
-    if not runs_csv.is_file():
-        raise SystemExit(f"{runs_csv}: no such file (expected experiments/summarise_test1.py's runs.csv)")
-    variants: dict[str, dict[int, dict]] = {}
-    with open(runs_csv, newline="") as f:
-        reader = csv.DictReader(f)
-        missing = [c for c in RUNS_COLUMNS if c not in (reader.fieldnames or ())]
-        if missing:
-            raise SystemExit(f"{runs_csv}: no column {', '.join(missing)} (expected summarise_test1.py's runs.csv)")
-        for line, row in enumerate(reader, start=2):
-            if not row["test1_agent"]:
-                continue
-            try:
-                seed, pct = int(row["seed"]), float(row["test1_success_pct"])
-                solves = {"0": False, "1": True}[row["solves_all_scenes"]]
-            except (ValueError, KeyError):
-                raise SystemExit(f"{runs_csv}, line {line}: expected an integer seed, a test1_success_pct "
-                                 f"and a solves_all_scenes of 0 or 1, got {row}") from None
-            runs = variants.setdefault(row["variant"], {})
-            if seed in runs:
-                raise SystemExit(f"{runs_csv}, line {line}: variant {row['variant']} has seed {seed} twice "
-                                 f"({runs[seed]['agent']} and {row['test1_agent']})")
-            escaped = row.get("escaped")
-            if escaped not in (None, "0", "1"):
-                raise SystemExit(f"{runs_csv}, line {line}: expected an escaped of 0 or 1, got {escaped!r}")
-            worst = None
-            if all(c in row for c in SCENE_COLUMNS):
-                try:
-                    worst = min(float(row[c]) for c in SCENE_COLUMNS)
-                except ValueError:
-                    raise SystemExit(f"{runs_csv}, line {line}: expected a percentage in each of "
-                                     f"{', '.join(SCENE_COLUMNS)}, got {[row[c] for c in SCENE_COLUMNS]}") from None
-            runs[seed] = {"agent": row["test1_agent"], "pct": pct, "solves": solves,
-                          "escaped": None if escaped is None else escaped == "1", "worst": worst}
+    try:
+        rows = read_runs_csv(runs_csv, tested_only=True)
+    except RunsCsvError as e:
+        raise SystemExit(str(e)) from None
+    variants: dict[str, dict[int, RunsCsvRow]] = {}
+    for row in rows:
+        variants.setdefault(row.variant, {})[row.seed] = row
     return variants
 
 
-def compare(baseline: dict[int, dict], other: dict[int, dict], reach_pct: float | None = None) -> dict:
+def compare(baseline: dict[int, RunsCsvRow], other: dict[int, RunsCsvRow], reach_pct: float | None = None) -> dict:
     """The paired counts of ``other`` against ``baseline`` over their shared seeds; with
     ``reach_pct``, also each side's seeds whose best Test I is at least that."""
     shared = sorted(set(baseline) & set(other))
     reached = {} if reach_pct is None else {
-        "reach_baseline": sum(baseline[s]["pct"] >= reach_pct for s in shared),
-        "reach_other": sum(other[s]["pct"] >= reach_pct for s in shared)}
-    higher, lower, tied = _paired_order([(baseline[s]["pct"], other[s]["pct"]) for s in shared])
-    solves = _paired_counts("solve", [(baseline[s]["solves"], other[s]["solves"]) for s in shared])
+        "reach_baseline": sum(baseline[s].test1_success_pct >= reach_pct for s in shared),
+        "reach_other": sum(other[s].test1_success_pct >= reach_pct for s in shared)}
+    higher, lower, tied = _paired_order([(baseline[s].test1_success_pct, other[s].test1_success_pct) for s in shared])
+    solves = _paired_counts("solve", [(baseline[s].solves_all_scenes, other[s].solves_all_scenes) for s in shared])
     solves["mcnemar_p"] = solves.pop("solve_mcnemar_p")
     def pairs_of(key: str) -> list[tuple] | None:
         """(baseline, other) of an outcome that only some runs.csv files have, or None where
         any paired run lacks it."""
-        if shared and all(side[s][key] is not None for side in (baseline, other) for s in shared):
-            return [(baseline[s][key], other[s][key]) for s in shared]
+        if shared and all(getattr(side[s], key) is not None for side in (baseline, other) for s in shared):
+            return [(getattr(baseline[s], key), getattr(other[s], key)) for s in shared]
         return None
 
     escapes = {}
     if (escape_pairs := pairs_of("escaped")) is not None:
         escapes = _paired_counts("escape", escape_pairs)
     worst = {}
-    if (worst_pairs := pairs_of("worst")) is not None:
+    if (worst_pairs := pairs_of("worst_scene_pct")) is not None:
         w_higher, w_lower, w_tied = _paired_order(worst_pairs)
         worst = {"worst_higher": w_higher, "worst_lower": w_lower, "worst_tied": w_tied,
                  "worst_sign_p": sign_test(w_higher, w_lower)}
@@ -145,8 +116,8 @@ def main(argv=None) -> int:
         print("|---:|---|---:|---|---|---:|---|")
         for s in result["seeds"]:
             a, b = base[s], other[s]
-            print(f"| {s} | {a['agent']} | {a['pct']:.1f} % | {'yes' if a['solves'] else 'no'} "
-                  f"| {b['agent']} | {b['pct']:.1f} % | {'yes' if b['solves'] else 'no'} |")
+            print(f"| {s} | {a.test1_agent} | {a.test1_success_pct:.1f} % | {'yes' if a.solves_all_scenes else 'no'} "
+                  f"| {b.test1_agent} | {b.test1_success_pct:.1f} % | {'yes' if b.solves_all_scenes else 'no'} |")
         n = len(result["seeds"])
         print(f"\n{name} against {args.baseline} on {n} seed{'s' * (n != 1)}: best Test I higher in "
               f"{result['higher']}, lower in {result['lower']}, the same in {result['tied']} "

@@ -34,7 +34,7 @@ from pathlib import Path
 from roadevo.analysis.postevaluation_files import write_test1_tables
 from roadevo.analysis.postevaluation_files import FIGURE6_CSV
 from roadevo.analysis.tables import read_trials_csv, success_by_scene_per_agent, test2_success_pct
-from roadevo.campaigns.campaign import run_outcome
+from roadevo.campaigns.runs_csv import RUNS_CSV, runs_csv_row
 from roadevo.config import load_config
 from roadevo.evaluation.agents import run_label
 from roadevo.evaluation.outcomes import PAPER_SOLVED_RUNS, fisher_exact_test, rank_sum_test, solves_all_scenes, wilson_interval
@@ -118,7 +118,7 @@ def main(argv=None) -> None:
         else:
             trials = read_trials_csv(own) if own.exists() else shared[label]
         reading = next((name for name, folder in groups if folder in run.resolve().parents), None) or reading_of(run)
-        row = run_outcome(reading, int(load_config(run / "config.toml").seed), run, trials, table_dir=args.out)
+        row = runs_csv_row(reading, int(load_config(run / "config.toml").seed), run, trials, table_dir=args.out)
         rows.append(row | {"test1_agents": len({t["agent"] for t in trials}), "test1_agents_meeting_rule": agents_meeting_the_rule(trials),
                            "test2_success_pct": test2_of(run, row["test1_agent"])})
         trials_of.setdefault(reading, []).extend(trials)
@@ -127,7 +127,7 @@ def main(argv=None) -> None:
         (args.out / reading).mkdir(exist_ok=True)
         write_test1_tables(trials, args.out / reading)
     columns = list(rows[0])
-    with open(args.out / "runs.csv", "w", newline="") as f:
+    with open(args.out / RUNS_CSV, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=columns, lineterminator="\n")
         w.writeheader()
         w.writerows(rows)

@@ -21,6 +21,23 @@ FIGURE6_HEADER = ("agent,texture_a,texture_b,label,a_on_b_trials,a_on_b_success_
                   "dark_portion,light_portion,mean_success\n")
 
 
+def write_runs_csv(path: Path, rows: list[dict]) -> Path:
+    """A hand-made runs.csv (``roadevo.campaigns.runs_csv``) of ``rows``, dicts of its columns:
+    a row without a variant is of variant ``v``, a row with a test1_success_pct and no
+    test1_agent gets the agent SEED-1, and a column every reader needs that no row has is
+    written empty."""
+    from roadevo.campaigns.runs_csv import REQUIRED_COLUMNS
+
+    rows = [{"variant": "v"} | ({"test1_agent": f"{r['seed']}-1"} if r.get("test1_success_pct", "") != "" else {}) | r for r in rows]
+    columns = list(dict.fromkeys([*REQUIRED_COLUMNS, *(k for r in rows for k in r)]))
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=columns, restval="", lineterminator="\n")
+        w.writeheader()
+        w.writerows(rows)
+    return path
+
+
 def load_experiment(name: str):
     """The script ``experiments/NAME.py`` as a module, registered under its name (a dataclass
     defined in it looks its module up there)."""

@@ -6,17 +6,20 @@ from pathlib import Path
 
 import pytest
 
-from helpers import load_experiment
+from helpers import load_experiment, write_runs_csv
+
+from roadevo.campaigns.runs_csv import read_runs_csv
 
 COLUMNS = ("variant", "seed", "escaped", "follower", "test1_success_pct", "solves_all_scenes")
 
 
 def write_runs(path: Path, rows: list[tuple]) -> Path:
-    with open(path, "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(COLUMNS)
-        w.writerows(rows)
-    return path
+    return write_runs_csv(path, [dict(zip(COLUMNS, row)) for row in rows])
+
+
+def rows_of(path: Path, rows: list[dict]) -> list:
+    """``rows`` as a runs.csv reader sees them."""
+    return read_runs_csv(write_runs_csv(path, rows))
 
 
 def test_variants_against_the_baseline(tmp_path, capsys):
@@ -79,23 +82,27 @@ def test_flat_generations_count_the_generations_whose_population_scores_alike(tm
     run = tmp_path / "run"
     run.mkdir()
     (run / "generations.csv").write_text("generation,std_fitness\n0,31.5\n1,0.49\n2,0.0\n3,0.5\n")
-    assert script.flat_generations({"run_dir": str(run)}) == 2
-    assert script.flat_generations({"run_dir": ""}) is None and script.flat_generations({}) is None
+    with_run, without = rows_of(tmp_path / "runs.csv", [{"seed": 1, "run_dir": "run"}, {"seed": 2, "run_dir": ""}])
+    assert script.flat_generations(with_run) == 2
+    assert script.flat_generations(without) is None
 
 
 def test_road_types_average_each_runs_best_agent(tmp_path):
     script = load_experiment("compare_screen_variants")
 
-    def run(name: str, best: str, bend40: float, straight: float) -> dict:
+    def run(name: str, best: str, bend40: float, straight: float):
         d = tmp_path / name / "test1"
         d.mkdir(parents=True)
         (d / "figure4.csv").write_text(
             "agent,factor,category,trials,successes,success_pct\n"
             f"{best},scene,scene 1,75,0,0\n{best},road,bend 40°,6,0,{bend40}\n{best},road,straight,15,0,{straight}\n"
             "other,road,bend 40°,6,6,100\n")  # another agent of the run's Table 2: not the run's best
-        return {"run_dir": str(tmp_path / name), "test1_agent": best}
+        (row,) = rows_of(tmp_path / f"{name}.csv", [{"seed": 1, "run_dir": name, "test1_agent": best,
+                                                      "test1_success_pct": 1.0, "solves_all_scenes": 0}])
+        return row
 
-    variants = {"lab": [run("a", "1-5", 0.0, 20.0), run("b", "2-9", 10.0, 40.0), {"run_dir": "", "test1_agent": ""}],
+    (untested,) = rows_of(tmp_path / "untested.csv", [{"seed": 1, "run_dir": ""}])
+    variants = {"lab": [run("a", "1-5", 0.0, 20.0), run("b", "2-9", 10.0, 40.0), untested],
                 "sharp": [run("c", "3-1", 50.0, 60.0)]}
     rows = script.road_type_success(variants)
     got = {(r["variant"], r["category"]): (r["runs"], r["mean_success_pct"]) for r in rows}
@@ -108,20 +115,21 @@ def test_road_types_average_each_runs_best_agent(tmp_path):
 def test_evolution_hours_a_run_and_per_solving_run(tmp_path):
     script = load_experiment("compare_screen_variants")
 
-    def run(name: str, seconds: list[float], solved: int) -> dict:
-        d = tmp_path / name
+    def run(seed: int, seconds: list[float], solved: int) -> dict:
+        d = tmp_path / f"seed-{seed}"
         d.mkdir()
         (d / "generations.csv").write_text("generation,std_fitness,seconds\n" +
                                            "".join(f"{g},10.0,{s}\n" for g, s in enumerate(seconds)))
-        return {"variant": "v", "seed": name, "run_dir": str(d), "escaped": "1", "follower": "1",
-                "test1_success_pct": "60", "solves_all_scenes": str(solved), "best_fitness": "900"}
+        return {"variant": "v", "seed": seed, "run_dir": d.name, "escaped": 1, "follower": 1,
+                "test1_success_pct": 60, "solves_all_scenes": solved, "best_fitness": 900}
 
-    rows = [run("a", [1800.0, 1800.0], 1), run("b", [3600.0, 3600.0], 0), run("c", [1800.0, 5400.0], 0)]
+    made = [run(1, [1800.0, 1800.0], 1), run(2, [3600.0, 3600.0], 0), run(3, [1800.0, 5400.0], 0)]
+    rows = rows_of(tmp_path / "runs.csv", made)
     assert script.evolution_hours(rows[0]) == 1.0
     got = {r["variant"]: r for r in script.compare({"v": rows}, "v")}["v"]
     # the median run took 2 h; the three runs' 5 h bought one solving run
     assert got["evolution_hours_median"] == 2.0 and got["evolution_hours_per_solving_run"] == 5.0
-    unsolved = script.compare({"v": [dict(r, solves_all_scenes="0") for r in rows]}, "v")[0]
+    unsolved = script.compare({"v": rows_of(tmp_path / "unsolved.csv", [r | {"solves_all_scenes": 0} for r in made])}, "v")[0]
     assert unsolved["evolution_hours_per_solving_run"] != unsolved["evolution_hours_per_solving_run"]  # NaN: none solved
     assert "| 2.00, 5.00 | — |" in script.markdown([got], "v")  # no Test I or II recorded
 
@@ -129,16 +137,17 @@ def test_evolution_hours_a_run_and_per_solving_run(tmp_path):
 def test_test_hours_add_test_i_and_ii_as_recorded(tmp_path):
     script = load_experiment("compare_screen_variants")
 
-    def run(name: str, seconds: dict[str, float | None]) -> dict:
+    def run(name: str, seconds: dict[str, float | None]):
         for test, s in seconds.items():
             (tmp_path / name / test).mkdir(parents=True)
             (tmp_path / name / test / "postevaluation.json").write_text(json.dumps({"test": test} | ({} if s is None else {"seconds": s})))
-        return {"run_dir": str(tmp_path / name)}
+        (row,) = rows_of(tmp_path / f"{name}.csv", [{"seed": 1, "run_dir": name}])
+        return row
 
     assert script.test_hours(run("both", {"test1": 3000.0, "test2": 600.0})) == 1.0
     assert script.test_hours(run("old", {"test1": None, "test2": 600.0})) is None  # made before seconds were recorded
     assert script.test_hours(run("untested", {"test1": 60.0})) is None
-    assert script.test_hours({"run_dir": ""}) is None
+    assert script.test_hours(rows_of(tmp_path / "none.csv", [{"seed": 1, "run_dir": ""}])[0]) is None
 
 
 def test_p_values_too_small_for_their_digits_are_written_in_full():
@@ -151,11 +160,12 @@ def test_p_values_too_small_for_their_digits_are_written_in_full():
     assert "9 of 10 (p = 4.0e-04)" in line and "8 of 10 (p = 0.05)" in line and "0.99, p = 0.012" in line
 
 
-def test_the_same_success_written_with_other_digits_is_a_tie():
+def test_the_same_success_written_with_other_digits_is_a_tie(tmp_path):
     script = load_experiment("compare_screen_variants")
-    a = [{"variant": "lab", "seed": "1", "escaped": "0", "follower": "0", "solves_all_scenes": "0",
-          "test1_success_pct": "1.3333333333333335"}]
-    b = [{"variant": "v", "seed": "1", "escaped": "0", "follower": "0", "solves_all_scenes": "0", "test1_success_pct": "1.33333"}]
+    a = rows_of(tmp_path / "a.csv", [{"variant": "lab", "seed": 1, "escaped": 0, "follower": 0, "solves_all_scenes": 0,
+                                      "test1_success_pct": "1.3333333333333335"}])
+    b = rows_of(tmp_path / "b.csv", [{"variant": "v", "seed": 1, "escaped": 0, "follower": 0, "solves_all_scenes": 0,
+                                      "test1_success_pct": "1.33333"}])
     got = {r["variant"]: r for r in script.compare({"lab": a, "v": b}, "lab")}["v"]
     assert got["test1_u"] == 0.5  # a tie, not a win by 3e-6
 
@@ -195,8 +205,8 @@ def test_run_folders_are_read_from_the_folder_of_their_runs_csv(tmp_path, monkey
         "generation,best_fitness,mean_fitness,std_fitness,seconds\n0,1,1,0.0,1\n1,2,1,5.0,1\n")
     table = tmp_path / "campaign" / "so-far" / "runs.csv"
     table.parent.mkdir()
-    table.write_text("variant,seed,run_dir\nlab,1,../lab/seed-1\nlab,2,\n")
+    write_runs_csv(table, [{"variant": "lab", "seed": 1, "run_dir": "../lab/seed-1"}, {"variant": "lab", "seed": 2, "run_dir": ""}])
     monkeypatch.chdir(tmp_path)
     one, none = script.read_runs([table])["lab"]
-    assert Path(one["run_dir"]).resolve() == run.resolve() and none["run_dir"] == ""
+    assert one.run_dir.resolve() == run.resolve() and none.run_dir is None
     assert script.flat_generations(one) == 1 and script.flat_generations(none) is None

@@ -20,7 +20,8 @@ def test_counts_one_scene_misses_dynamic_agents_and_fixed_mixes(tmp_path, capsys
     scenes = {1: (60, 55, 70), 2: (60, 55, 40), 3: (10, 0, 70), 4: (0, 80, 70), 5: (0, 0, 0)}
     _write(tmp_path / "runs.csv", [
         {"variant": "v" if seed < 5 else "other", "seed": seed, "test1_agent": f"{seed}-9", "test1_success_pct": 10 * seed,
-         **{f"test1_scene{s}_pct": pct for s, pct in zip((1, 2, 3), scenes[seed])}} for seed in scenes])
+         "solves_all_scenes": int(seed == 1), **{f"test1_scene{s}_pct": pct for s, pct in zip((1, 2, 3), scenes[seed])}}
+        for seed in scenes])
     noise = {1: (0.0, 0.1, 0.2), 2: (0.1, 0.0, 0.05), 3: (0.9, 0.0, 0.0), 4: (0.0, 0.3, 0.0), 5: (0, 0, 0)}
     _write(tmp_path / "perception.csv", [{"agent": f"{seed}-9", "scene": s, "noise_weight": w}
                                          for seed, ws in noise.items() for s, w in zip((1, 2, 3), ws)])

@@ -69,7 +69,7 @@ def test_bad_input_is_refused_with_the_file_and_what_was_expected(tmp_path):
     with pytest.raises(SystemExit, match="cols.csv: no column test1_agent, test1_success_pct, solves_all_scenes"):
         script.runs_by_variant(no_column)
     bad = _runs(tmp_path / "bad.csv", [("base", 1, "1-10", 40.0, "yes")])
-    with pytest.raises(SystemExit, match="bad.csv, line 2: expected an integer seed"):
+    with pytest.raises(SystemExit, match="bad.csv, line 2, column solves_all_scenes: expected 0 or 1, got 'yes'"):
         script.runs_by_variant(bad)
     twice = _runs(tmp_path / "twice.csv", [("base", 1, "1-10", 40.0, 0), ("base", 1, "1-12", 45.0, 0)])
     with pytest.raises(SystemExit, match="line 3: variant base has seed 1 twice"):
@@ -117,7 +117,7 @@ def test_with_the_escaped_column_escapes_pair_too(tmp_path, capsys):
     assert "escape_both" not in script.compare(*(script.runs_by_variant(ok)[v] for v in ("base", "new")))
     bad = tmp_path / "bad.csv"
     bad.write_text("variant,seed,test1_agent,test1_success_pct,solves_all_scenes,escaped\nbase,1,1-1,1.3,0,yes\n")
-    with pytest.raises(SystemExit, match="bad.csv, line 2: expected an escaped of 0 or 1, got 'yes'"):
+    with pytest.raises(SystemExit, match="bad.csv, line 2, column escaped: expected 0 or 1, got 'yes'"):
         script.runs_by_variant(bad)
 
 
@@ -150,5 +150,5 @@ def test_with_the_scene_columns_the_worst_scenes_pair_too(tmp_path, capsys):
     bad = tmp_path / "bad.csv"
     bad.write_text("variant,seed,test1_agent,test1_success_pct,solves_all_scenes,"
                    "test1_scene1_pct,test1_scene2_pct,test1_scene3_pct\nbase,1,1-1,1.3,0,1.3,,1.3\n")
-    with pytest.raises(SystemExit, match=r"bad.csv, line 2: expected a percentage in each of test1_scene1_pct"):
+    with pytest.raises(SystemExit, match="bad.csv, line 2, column test1_scene2_pct: expected a percentage, got ''"):
         script.runs_by_variant(bad)

@@ -44,3 +44,7 @@ class OutputError(RoadevoError, OSError):
 
 class TrialsFileError(RoadevoError, ValueError):
     """A post-evaluation trials CSV (test1.csv, test2.csv) is missing or malformed."""
+
+
+class RunsCsvError(RoadevoError, ValueError):
+    """A table of runs (a campaign's or summarise_test1.py's runs.csv) is missing or malformed."""

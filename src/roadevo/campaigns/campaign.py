@@ -14,26 +14,24 @@ be what the directory says they are. The post-steps of a run go into the run dir
 from __future__ import annotations
 
 import math
-import os
 import re
 import tomllib
 from dataclasses import asdict, dataclass, field
 from dataclasses import replace as dc_replace
 from pathlib import Path
 
-from roadevo.analysis.postevaluation_files import POSTEVALUATION_JSON, TEST1_CSV
 from roadevo.campaigns.multirun import Backend, PlannedRun, RunSummary, execute_runs
-from roadevo.campaigns.post_steps import TEST1_DIR, PostSteps, post_done
+from roadevo.campaigns.post_steps import PostSteps, post_done
+from roadevo.campaigns.runs_csv import RUNS_CSV, runs_csv_row
 from roadevo.config import ExperimentConfig, _build, config_from_dict, config_to_dict, field_docs, load_config, merge_overrides
 from roadevo.errors import CampaignError, ConfigError, OutputError, RunDirError
-from roadevo.evaluation.outcomes import FOLLOWER_FITNESS, run_outcome as records_outcome
-from roadevo.evaluation.outcomes import SOLVED_PCT, solves_all_scenes, wilson_interval
+from roadevo.evaluation.outcomes import FOLLOWER_FITNESS, SOLVED_PCT, wilson_interval
 from roadevo.evolution.rundir import run_dir_name
 from roadevo.trial.fitness import BLIND_DRIVER_CEILING, ESCAPE_WINDOW
 
 SPEC_FILE = "campaign.toml"
 """The resolved spec, saved in the campaign directory when it starts."""
-RUNS_CSV, AGGREGATE_CSV, AGGREGATE_MD, AGGREGATE_PNG = "runs.csv", "aggregate.csv", "aggregate.md", "aggregate.png"
+AGGREGATE_CSV, AGGREGATE_MD, AGGREGATE_PNG = "aggregate.csv", "aggregate.md", "aggregate.png"
 
 Z95 = 1.959963984540054
 _T975 = (12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160, 2.145, 2.131,
@@ -400,52 +398,6 @@ def mean_interval(values: list[float], bounds: tuple[float, float] = (-math.inf,
     return m, max(m - h, bounds[0]), min(m + h, bounds[1])
 
 
-def run_dir_column(run: str | Path, *, table_dir: str | Path) -> str:
-    """A run's folder as a runs.csv in ``table_dir`` records it (its ``run_dir`` column):
-    relative to that folder, so that a results tree read from another place or machine still
-    finds its runs."""
-    return Path(os.path.relpath(Path(run).absolute(), Path(table_dir).absolute())).as_posix()
-
-
-def run_dir_from_row(row: dict, *, table: str | Path) -> Path | None:
-    """The run folder named by a ``row`` of the runs.csv at ``table`` (None where it names none)."""
-    return Path(table).parent / row["run_dir"] if row.get("run_dir") else None
-
-
-def run_outcome(variant: str, seed: int, run: Path, test1_rows: list[dict] | None = None, *,
-                table_dir: str | Path) -> dict:
-    """One row of runs.csv, the table to be written in ``table_dir``; the run's best Test I agent
-    is taken from ``test1_rows`` (its rows of a Test I trials file) or, when None, from the run's
-    own ``test1/`` post-step."""
-    from roadevo.analysis import tables
-    from roadevo.evaluation.postevaluation import TEST1_SCENES
-    from roadevo.evolution.rundir import read_generations
-
-    rows = read_generations(run)
-    best = max(rows, key=lambda r: r["best_fitness"])
-    outcome = records_outcome(rows)
-    row = {"variant": variant, "seed": seed, "run_dir": run_dir_column(run, table_dir=table_dir), "generations": len(rows),
-           "best_fitness": best["best_fitness"], "best_generation": best["generation"],
-           f"best_fitness_last{ESCAPE_WINDOW}": outcome.final_best, f"mean_fitness_last{ESCAPE_WINDOW}": outcome.final_mean,
-           "escaped": int(outcome.escaped),
-           "escape_generation": "" if outcome.escape_generation is None else outcome.escape_generation,
-           "follower": int(outcome.follower),
-           "test1_agent": "", "test1_trials": "", "test1_successes": "", "test1_success_pct": ""}
-    row.update({f"test1_scene{s}_pct": "" for s in TEST1_SCENES})
-    row["solves_all_scenes"] = ""
-    if test1_rows is None and (run / TEST1_DIR / POSTEVALUATION_JSON).exists():
-        test1_rows = tables.read_trials_csv(run / TEST1_DIR / TEST1_CSV)
-    test1_best = tables.best_agent(test1_rows) if test1_rows else None
-    if test1_best is not None:
-        top, by_scene = test1_best
-        row.update({"test1_agent": top.agent, "test1_trials": top.trials, "test1_successes": top.successes,
-                    "test1_success_pct": top.success_pct})
-        by_scene = {s: by_scene.get(s, 0.0) for s in TEST1_SCENES}
-        row.update({f"test1_scene{s}_pct": v for s, v in by_scene.items()})
-        row["solves_all_scenes"] = int(solves_all_scenes(by_scene))
-    return row
-
-
 def variant_aggregate(variant: str, rows: list[dict]) -> dict:
     """One row of aggregate.csv: proportions as % with Wilson 95 % intervals; best Test I of the
     variant (Wilson over its agent's trials) and the mean over runs of each run's best (t interval)."""
@@ -554,7 +506,7 @@ def write_aggregate(spec: CampaignSpec, out: Path, only: set[tuple[str, int]] | 
     from roadevo.analysis.tables import write_dicts
 
     dest = out if dest is None else dest
-    runs = [run_outcome(v, s, run_dir(out, v, s), table_dir=dest) for v in spec.variants for s in spec.seeds
+    runs = [runs_csv_row(v, s, run_dir(out, v, s), table_dir=dest) for v in spec.variants for s in spec.seeds
             if only is None or (v, s) in only]
     aggregates = [variant_aggregate(v, [r for r in runs if r["variant"] == v]) for v in spec.variants]
     paths = (dest / RUNS_CSV, dest / AGGREGATE_CSV, dest / AGGREGATE_MD, dest / AGGREGATE_PNG)
