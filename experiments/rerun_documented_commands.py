@@ -7,7 +7,8 @@ Each ```bash block of the page runs as one bash script from the repository root,
 with the commands that evolve or post-evaluate left out (``roadevo campaign``, ``evolve``,
 ``test1``, ``test2``, ``experiments/start_from_shorter_runs.py``, ``fresh_suites.py``,
 ``hand_steering_test1.py``, ``compare_optimizers.py`` and the shell scripts of experiments/: they take hours, or need checkpoints a clone does not have, and
-their outputs are committed). A command's continuation lines and a ``python -c "..."`` over
+their outputs are committed), and the blocks the page marks with ``<!-- not rerun: REASON -->``
+on the line before the fence. A command's continuation lines and a ``python -c "..."`` over
 several lines go with it. After each block the files under ``docs/`` that git sees changed
 or new are listed against that block, so that a stale table is found with the command that
 should have made it. The commands write where the page says, in this working tree: commit
@@ -46,23 +47,31 @@ class Block:
     """The heading it is under."""
     commands: tuple[str, ...]
     """Its shell commands, each with its continuation lines."""
+    not_rerun: str = ""
+    """Why the page says it is not to be rerun (``<!-- not rerun: REASON -->`` on the line
+    before its fence), or ''."""
+
+
+NOT_RERUN = re.compile(r"\s*<!--\s*not rerun:(.*?)-->\s*$")
 
 
 def blocks(text: str) -> list[Block]:
     """The page's ```bash blocks, in order."""
-    out, section, lines, start, other_fence = [], "", None, 0, False
+    out, section, lines, start, other_fence, previous, reason = [], "", None, 0, False, "", ""
     for number, line in enumerate(text.splitlines(), start=1):
+        marker = NOT_RERUN.match(previous)
+        previous = line
         if other_fence:  # a block of another language: its "#" lines are no headings
             other_fence = line.strip() != "```"
         elif lines is None:
             if line.startswith("#"):
                 section = line.lstrip("#").strip()
             elif line.strip() == "```bash":
-                lines, start = [], number
+                lines, start, reason = [], number, marker.group(1).strip() if marker else ""
             elif line.startswith("```"):
                 other_fence = True
         elif line.strip() == "```":
-            out.append(Block(line=start, section=section, commands=tuple(commands(lines))))
+            out.append(Block(line=start, section=section, commands=tuple(commands(lines)), not_rerun=reason))
             lines = None
         else:
             lines.append(line)
@@ -71,12 +80,13 @@ def blocks(text: str) -> list[Block]:
 
 def commands(lines: list[str]) -> list[str]:
     """Lines joined into shell commands: a line ending in a backslash goes on, and so do an
-    open double quote (a ``python -c`` program over several lines) and an open loop."""
+    open double quote (a ``python -c`` program over several lines), an open loop and a here
+    document (``python - <<PY`` ... ``PY``)."""
     out, current = [], []
     for line in lines:
         current.append(line)
         joined = "\n".join(current)
-        if line.endswith("\\") or _open_quote(joined) or _open_loop(joined):
+        if line.endswith("\\") or _open_quote(joined) or _open_loop(joined) or _open_heredoc(joined):
             continue
         out.append(joined)
         current = []
@@ -102,6 +112,16 @@ def _open_quote(text: str) -> bool:
             quote = None if quote == c else c
         i += 1
     return quote == '"'
+
+
+def _open_heredoc(text: str) -> bool:
+    """Whether a here document that ``text`` opens has not reached its closing word."""
+    lines = text.split("\n")
+    for number, line in enumerate(lines):
+        for match in re.finditer(r"<<(-?)\s*['\"]?(\w+)['\"]?", line):
+            if not any(later.strip() == match.group(2) for later in lines[number + 1:]):
+                return True
+    return False
 
 
 def _is_loop(text: str) -> bool:
@@ -203,6 +223,9 @@ def main(argv=None) -> int:
     for block in chosen:
         script = kept(block)
         where = f"{args.page}:{block.line} ({block.section})"
+        if block.not_rerun:
+            print(f"\n{where}: not rerun, as the page says: {block.not_rerun}")
+            continue
         if not script:
             print(f"\n{where}: nothing to rerun")
             continue

@@ -35,6 +35,11 @@ seed = 1
 
 ### Later
 
+<!-- not rerun: needs the uncommitted runs/screen -->
+```bash
+python experiments/summarise_screen.py runs/screen --out docs/results/screen
+```
+
 ```bash
 python experiments/paired_test1.py docs/results/x/summary/runs.csv --baseline a
 ```
@@ -42,9 +47,10 @@ python experiments/paired_test1.py docs/results/x/summary/runs.csv --baseline a
 
 
 def test_blocks_are_split_into_commands_under_their_headings():
-    first, second = rerun.blocks(PAGE)
+    first, skipped, second = rerun.blocks(PAGE)
+    assert skipped.not_rerun == "needs the uncommitted runs/screen" and first.not_rerun == second.not_rerun == ""
     fences = [n for n, line in enumerate(PAGE.splitlines(), start=1) if line == "```bash"]
-    assert (first.line, first.section) == (fences[0], "A campaign") and (second.line, second.section) == (fences[1], "Later")
+    assert (first.line, first.section) == (fences[0], "A campaign") and (second.line, second.section) == (fences[2], "Later")
     assert len(first.commands) == 7  # the loop over two lines is one command
     assert first.commands[2] == "python experiments/summarise_test1.py $A/seed-* \\\n    --out $A/summary   # a comment with a \"quote"
     assert first.commands[3].startswith('python -c "\nimport csv') and first.commands[3].endswith("print('a')\"")
@@ -52,7 +58,7 @@ def test_blocks_are_split_into_commands_under_their_headings():
 
 
 def test_commands_that_evolve_or_post_evaluate_are_left_out():
-    first, _ = rerun.blocks(PAGE)
+    first, _, _ = rerun.blocks(PAGE)
     kept = rerun.kept(first)
     assert kept == [first.commands[i] for i in (1, 2, 3, 6)]
     assert rerun.kept(rerun.Block(line=1, section="s", commands=("# only a comment", "echo a"))) == ["echo a"]
@@ -66,6 +72,8 @@ def test_commands_that_evolve_or_post_evaluate_are_left_out():
     loop = rerun.Block(line=1, section="s", commands=tuple(rerun.commands(
         ["for s in 1 2; do", "  roadevo test1 r/seed-$s --out t", "done", "echo kept"])))
     assert rerun.kept(loop) == ["echo kept"]  # the loop whole, not a loop without its body
+    heredoc = rerun.commands(["python - <<PY", "print({'a': 1})", "PY", "echo after"])
+    assert heredoc == ["python - <<PY\nprint({'a': 1})\nPY", "echo after"]
 
 
 def test_what_each_block_changes_is_listed_against_it(tmp_path, monkeypatch, capsys):
@@ -79,11 +87,13 @@ def test_what_each_block_changes_is_listed_against_it(tmp_path, monkeypatch, cap
     page = repo / "page.md"
     page.write_text("## One\n\n```bash\necho new > docs/kept.txt\n```\n\n## Two\n\n```bash\n"
                     "echo made > docs/made.txt\necho again > docs/kept.txt\n```\n\n## Three\n\n```bash\n"
-                    "X=docs/after.txt\necho broken >&2; false\necho ran > $X\n```\n")
+                    "X=docs/after.txt\necho broken >&2; false\necho ran > $X\n```\n\n## Four\n\n"
+                    "<!-- not rerun: a template -->\n```bash\necho never > docs/never.txt\n```\n")
     monkeypatch.setattr(rerun, "ROOT", repo)
     assert rerun.main([str(page)]) == 1
     out = capsys.readouterr().out
-    one, two, three = out.strip().split("\n\n")
+    one, two, three, four = out.strip().split("\n\n")
+    assert four.endswith("(Four): not rerun, as the page says: a template") and not (repo / "docs" / "never.txt").exists()
     assert "(One): ok" in one and one.endswith("1 files changed\n  docs/kept.txt: changed")
     # the second block writes kept.txt again: it counts against that block too
     assert "(Two): ok" in two and "2 files changed" in two and "docs/kept.txt" in two and "docs/made.txt" in two
