@@ -85,3 +85,39 @@ def test_every_campaign_spec_is_in_campaigns_md_s_table():
     assert specs
     missing = [s.name for s in specs if f"(../experiments/{s.name})" not in table]
     assert not missing, f"docs/campaigns.md, 'The campaigns of results.md': no row for {missing}"
+
+
+SCRIPT = re.compile(r"(?<![\w/])((?:experiments|benchmarks)/[\w./-]+\.(?:py|sh|toml))")
+
+
+def bash_block_problems(page: Path) -> list[str]:
+    """The page's ```bash blocks that bash cannot parse, and the scripts and specs they name that
+    the repository lacks (the blocks as experiments/rerun_documented_commands.py reads them)."""
+    import subprocess
+
+    from helpers import load_experiment
+
+    problems = []
+    for block in load_experiment("rerun_documented_commands").blocks(page.read_text()):
+        text = "\n".join(block.commands)
+        parsed = subprocess.run(["bash", "-n"], input=text, capture_output=True, text=True)
+        if parsed.returncode:
+            problems.append(f"line {block.line}: {parsed.stderr.strip()}")
+        problems += [f"line {block.line}: no {path}" for path in SCRIPT.findall(text)
+                     if not NOT_A_PATH.search(path) and not (ROOT / path).exists()]
+    return problems
+
+
+@pytest.mark.parametrize("page", PAGES, ids=lambda p: p.relative_to(ROOT).as_posix())
+def test_every_bash_block_parses_and_names_scripts_that_exist(page):
+    problems = bash_block_problems(page)
+    assert not problems, f"{page.relative_to(ROOT)}: {problems}"
+
+
+def test_the_bash_block_check_sees_bad_syntax_and_missing_scripts(tmp_path):
+    page = tmp_path / "page.md"
+    page.write_text("## A\n\n```bash\npython experiments/summarise_test1.py r --out o\n```\n\n"
+                    "```bash\npython experiments/no_such_script.py\nfor s in 1 2; do echo $s\n```\n")
+    problems = bash_block_problems(page)
+    assert len(problems) == 2 and "no experiments/no_such_script.py" in problems[1]
+    assert problems[0].startswith("line 7: ") and "syntax error" in problems[0]
