@@ -118,8 +118,8 @@ def _open_heredoc(text: str) -> bool:
     """Whether a here document that ``text`` opens has not reached its closing word."""
     lines = text.split("\n")
     for number, line in enumerate(lines):
-        for match in re.finditer(r"<<(-?)\s*['\"]?(\w+)['\"]?", line):
-            if not any(later.strip() == match.group(2) for later in lines[number + 1:]):
+        for match in re.finditer(r"<<-?\s*['\"]?(\w+)['\"]?", line):
+            if not any(later.strip() == match.group(1) for later in lines[number + 1:]):
                 return True
     return False
 

@@ -84,8 +84,8 @@ def test_the_verdicts_pool_the_fresh_suites_and_each_suite_alone_is_judged_on_it
             for seed in (2014, 2015)}
     monkeypatch.setattr(script, "fresh_trials", lambda group, runs, seeds, trials_dir: rows)
     run = RunsCsvRow(table=tmp_path / "runs.csv", line=2, variant="g", seed=1, run_dir=tmp_path, escaped=True,
-                       follower=True, test1_agent="1-5", test1_success_pct=40.0,
-                       test1_scene_pct={1: 40.0, 2: 40.0, 3: 40.0}, solves_all_scenes=False, columns={})
+                     follower=True, test1_agent="1-5", test1_success_pct=40.0,
+                     test1_scene_pct={1: 40.0, 2: 40.0, 3: 40.0}, solves_all_scenes=False, columns={})
     [out] = script.measure({"g": [run]}, (2014, 2015), tmp_path, quiet=True)
     assert out["fresh_pct"] == 50.0 and out["fresh_scene3_pct"] == 50.0 and out["fresh_solves"] == 1
     assert (out["solves_suite_2014"], out["solves_suite_2015"]) == (1, 0)

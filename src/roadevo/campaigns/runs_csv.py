@@ -136,11 +136,11 @@ def read_runs_csv(path: str | Path, *, tested_only: bool = False) -> list[RunsCs
             missing = [c for c in REQUIRED_COLUMNS if c not in header]
             if missing:
                 raise RunsCsvError(f"{path}: no column {', '.join(missing)} (expected the runs.csv of `roadevo campaign` "
-                                     f"or experiments/summarise_test1.py; it has {', '.join(header) or 'nothing'})")
+                                   f"or experiments/summarise_test1.py; it has {', '.join(header) or 'nothing'})")
             raw_rows = list(reader)
     except FileNotFoundError:
         raise RunsCsvError(f"{path}: no such file (expected the runs.csv of `roadevo campaign` "
-                             "or experiments/summarise_test1.py)") from None
+                           "or experiments/summarise_test1.py)") from None
     except IsADirectoryError:
         raise RunsCsvError(f"{path}: is a folder (expected a runs.csv file)") from None
     rows, seen = [], {}
@@ -148,7 +148,7 @@ def read_runs_csv(path: str | Path, *, tested_only: bool = False) -> list[RunsCs
         row = _typed_row(path, line, raw)
         if (row.variant, row.seed) in seen:
             raise RunsCsvError(f"{row.where}: variant {row.variant} has seed {row.seed} twice (also line "
-                                 f"{seen[row.variant, row.seed]})")
+                               f"{seen[row.variant, row.seed]})")
         seen[row.variant, row.seed] = line
         if row.tested or not tested_only:
             rows.append(row)
@@ -201,5 +201,5 @@ def _typed_row(path: Path, line: int, raw: dict[str, str]) -> RunsCsvRow:
             if raw.get(column):
                 raise fail(column, "nothing, since the row has no test1_agent")
     return RunsCsvRow(table=path, line=line, variant=raw["variant"], seed=seed, run_dir=run_dir, escaped=escaped,
-                        follower=follower, test1_agent=agent, test1_success_pct=pct, test1_scene_pct=scenes,
-                        solves_all_scenes=solves, columns=dict(raw))
+                       follower=follower, test1_agent=agent, test1_success_pct=pct, test1_scene_pct=scenes,
+                       solves_all_scenes=solves, columns=dict(raw))
